@@ -4,8 +4,9 @@ psi and its derivatives for a batch of points ``q`` (N, 2) given in
 coordinates centred on the workspace centre ``c0``, plus the stable softplus.
 Each kernel takes the :class:`~navfn.function.NavigationFunction` ``nf`` and
 reads only its precomputed arrays (``R0``, ``k``, ``radii``, ``_cc``, ``_gc``,
-``_caug``, ``_c1``, ``_fix_thr``).  Rows are processed in blocks of
-:data:`CHUNK` so that the (rows, M) temporaries stay in cache.
+``_caug``, ``_c1``, ``_fix_thr``; :func:`setup` sets the private ones).  Rows
+are processed in blocks of :data:`CHUNK` so that the (rows, M) temporaries
+stay in cache.
 """
 
 from __future__ import annotations
@@ -19,6 +20,26 @@ CHUNK = 2048
 #: An obstacle term whose ``beta_j`` (from the fast expanded form) falls below
 #: this fraction of the world's squared scale is recomputed from differences.
 FIX_REL = 1e-3
+
+
+def setup(nf) -> None:
+    """Set the centred arrays the kernels read on ``nf`` (from ``__init__``)."""
+    # Kernels work in coordinates centred on c0 (smaller magnitudes).
+    nf._cc = nf.centers - nf.c0
+    nf._gc = nf.goal - nf.c0
+    nf._vg = nf._cc - nf._gc  # goal -> obstacle centre
+    nf._vgn = np.hypot(nf._vg[:, 0], nf._vg[:, 1])
+    cc2 = np.sum(nf._cc**2, axis=1)
+    m = len(nf.radii)
+    # beta_j = [x, y, 1, |q|^2] @ [-2cx, -2cy, |c|^2 - r^2, 1]^T
+    nf._caug = np.empty((4, m))
+    nf._caug[0] = -2.0 * nf._cc[:, 0]
+    nf._caug[1] = -2.0 * nf._cc[:, 1]
+    nf._caug[2] = cc2 - nf.radii**2
+    nf._caug[3] = 1.0
+    nf._c1 = np.c_[np.ones(m), nf._cc]
+    nf._r2 = nf.radii**2
+    nf._fix_thr = FIX_REL * (nf.R0**2 + (cc2.max() if m else 0.0))
 
 
 def softplus(x: np.ndarray) -> np.ndarray:
@@ -164,3 +185,29 @@ def phi_parts(nf, q: np.ndarray, hess: bool):
         phi = np.exp(-sp_neg / k)
         pg = np.exp(-(p["lb"] + sp_pos) / k)  # phi / gamma
     return p, phi, one_ms, pg, sp_neg
+
+
+def phi_hessian(nf, p: dict, phi, one_ms, pg, sp_neg) -> np.ndarray:
+    """phi's Hessian (N, 2, 2) from :func:`phi_parts` (not masked outside free space)."""
+    k = nf.k
+    d, gb, hb = p["d"], p["gb"], p["hb"]
+    s = np.exp(-sp_neg)
+    c = one_ms / k - s
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        sg = np.exp(-sp_neg - p["lg"])  # s / gamma
+    sg = np.where(p["gam"] > 0, sg, 0.0)
+    eye = np.eye(2)[None]
+    dd = d[:, :, None] * d[:, None, :]
+    dg = d[:, :, None] * gb[:, None, :]
+    gg = gb[:, :, None] * gb[:, None, :]
+    # (1 - s)[2P I - 4(1+k) P (s/gamma) dd' - 2cP(dg' + gd') + (phi/k)(c gg' - H)]
+    t = (
+        2.0 * pg[:, None, None] * eye
+        - (4.0 * (1.0 + k) * pg * sg)[:, None, None] * dd
+        - (2.0 * c * pg)[:, None, None] * (dg + dg.transpose(0, 2, 1))
+    )
+    at_goal = p["gam"] == 0
+    with np.errstate(invalid="ignore"):
+        t2 = (phi / k)[:, None, None] * (c[:, None, None] * gg - hb)
+    t2[at_goal] = 0.0
+    return one_ms[:, None, None] * (t + t2)

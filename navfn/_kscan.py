@@ -1,4 +1,7 @@
-"""Continuation scan of a ``k`` range for :func:`navfn.valid_k_intervals` (private)."""
+"""Continuation scan of a ``k`` range for :func:`navfn.valid_k_intervals` (private).
+
+:class:`KTransition` and :class:`KScan` are public through :mod:`navfn.validity`.
+"""
 
 from __future__ import annotations
 
@@ -155,3 +158,76 @@ class Scanner:
                     ev = np.linalg.eigvalsh(h)
                     cps.append(CriticalPoint(q, _kind(ev), ev, None))
         return cps
+
+
+@dataclass
+class KScan:
+    """Full result of :func:`valid_k_intervals` with ``full=True``.
+
+    ``intervals`` (list of ``(lo, hi)``), ``transitions`` (list of
+    :class:`KTransition` in ``(k_lo, k_hi)``), ``pieces`` (list of
+    ``(lo, hi, ValidityResult)`` between consecutive transitions, judged at
+    the geometric midpoint), ``probes`` (every ``k`` where critical points were
+    searched afresh), ``uncertified`` (probes where ``critical_points``'
+    subdivision certificate left cells open), ``n_branches`` and
+    ``complete`` (no branch failed).
+    """
+
+    intervals: list
+    transitions: list
+    pieces: list
+    probes: list
+    uncertified: list
+    n_branches: int
+    complete: bool
+
+
+def _check_range(k_lo, k_hi, probe_ratio) -> tuple[float, float, float]:
+    for name, v in (("k_lo", k_lo), ("k_hi", k_hi), ("probe_ratio", probe_ratio)):
+        if np.ndim(v) != 0:
+            raise TypeError(f"{name} must be a scalar")
+    k_lo, k_hi, pr = float(k_lo), float(k_hi), float(probe_ratio)
+    if not (np.isfinite(k_lo) and np.isfinite(k_hi) and 0 < k_lo < k_hi):
+        raise ValueError(f"need 0 < k_lo < k_hi < inf, got {k_lo}, {k_hi}")
+    if not (np.isfinite(pr) and pr > 1):
+        raise ValueError(f"probe_ratio must be > 1, got {pr}")
+    return k_lo, k_hi, pr
+
+
+def _scan(world, goal, k_lo, k_hi, probe_ratio, judge) -> KScan:
+    """Scan ``[k_lo, k_hi]``; ``judge(nf, critical=...)`` is :func:`navfn.validity`."""
+    k_lo, k_hi, pr = _check_range(k_lo, k_hi, probe_ratio)
+    sc = Scanner(world, goal, k_lo, k_hi, pr)
+    sc.run()
+    bp = sc.breakpoints()
+    pieces = []
+    for a, b in zip(bp[:-1], bp[1:], strict=False):
+        km = float(np.sqrt(a * b))
+        nf = NavigationFunction(world, goal, km)
+        pieces.append((a, b, judge(nf, critical=sc.critical_at(km))))
+    intervals: list[tuple[float, float]] = []
+    for a, b, res in pieces:
+        if not res.valid:
+            continue
+        if intervals and intervals[-1][1] == a:
+            intervals[-1] = (intervals[-1][0], b)
+        else:
+            intervals.append((a, b))
+    trans = sorted(sc.transitions, key=lambda t: t.k)
+    failed = sum(b.failed for b in sc.branches)
+    if failed:
+        warnings.warn(
+            f"valid_k_intervals: {failed} branch trace(s) failed; transitions "
+            "on them may be missing",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return KScan(
+        intervals=intervals,
+        transitions=trans,
+        pieces=pieces,
+        probes=sorted(sc.cache),
+        uncertified=sorted(sc.uncertified),
+        n_branches=len(sc.branches),
+        complete=not failed,
+    )

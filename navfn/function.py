@@ -130,22 +130,7 @@ class NavigationFunction:
         self.radii = np.array(world.radii, dtype=float)
         self.R0 = float(world.boundary.radius)
         self.c0 = np.array(world.boundary.center, dtype=float)
-        # Kernels work in coordinates centred on c0 (smaller magnitudes).
-        self._cc = self.centers - self.c0
-        self._gc = self.goal - self.c0
-        self._vg = self._cc - self._gc  # goal -> obstacle centre
-        self._vgn = np.hypot(self._vg[:, 0], self._vg[:, 1])
-        cc2 = np.sum(self._cc**2, axis=1)
-        m = len(self.radii)
-        # beta_j = [x, y, 1, |q|^2] @ [-2cx, -2cy, |c|^2 - r^2, 1]^T
-        self._caug = np.empty((4, m))
-        self._caug[0] = -2.0 * self._cc[:, 0]
-        self._caug[1] = -2.0 * self._cc[:, 1]
-        self._caug[2] = cc2 - self.radii**2
-        self._caug[3] = 1.0
-        self._c1 = np.c_[np.ones(m), self._cc]
-        self._r2 = self.radii**2
-        self._fix_thr = _FIX_REL * (self.R0**2 + (cc2.max() if m else 0.0))
+        _k.setup(self)  # the centred arrays the kernels read
 
     def __repr__(self) -> str:
         return (
@@ -330,28 +315,7 @@ class NavigationFunction:
         [[0.5, 0.0], [0.0, 0.5]]
         """
         q, single, p, phi, one_ms, pg, sp_neg = self._phi_parts(points, hess=True)
-        k = self.k
-        d, gb, hb = p["d"], p["gb"], p["hb"]
-        s = np.exp(-sp_neg)
-        c = one_ms / k - s
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            sg = np.exp(-sp_neg - p["lg"])  # s / gamma
-        sg = np.where(p["gam"] > 0, sg, 0.0)
-        eye = np.eye(2)[None]
-        dd = d[:, :, None] * d[:, None, :]
-        dg = d[:, :, None] * gb[:, None, :]
-        gg = gb[:, :, None] * gb[:, None, :]
-        # (1 - s)[2P I - 4(1+k) P (s/gamma) dd' - 2cP(dg' + gd') + (phi/k)(c gg' - H)]
-        t = (
-            2.0 * pg[:, None, None] * eye
-            - (4.0 * (1.0 + k) * pg * sg)[:, None, None] * dd
-            - (2.0 * c * pg)[:, None, None] * (dg + dg.transpose(0, 2, 1))
-        )
-        at_goal = p["gam"] == 0
-        with np.errstate(invalid="ignore"):
-            t2 = (phi / k)[:, None, None] * (c[:, None, None] * gg - hb)
-        t2[at_goal] = 0.0
-        h = one_ms[:, None, None] * (t + t2)
+        h = _k.phi_hessian(self, p, phi, one_ms, pg, sp_neg)
         h[~p["ok"]] = np.nan
         return self._out(h, single)
 

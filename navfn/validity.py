@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +18,9 @@ import numpy as np
 from topo.errors import ValidityError
 
 from ._kbound import epsilons
-from ._kscan import KTransition, Scanner
+from ._kscan import KScan, KTransition, _scan
+from ._kscan import Scanner as Scanner  # old import path
+from ._kscan import _check_range as _check_range  # old import path
 from .critical import critical_points
 from .function import NavigationFunction
 
@@ -206,78 +207,6 @@ def k_bound(world, goal) -> float:
     return epsilons(nf.centers, nf.radii, nf.c0, nf.R0, nf.goal)["k"]
 
 
-@dataclass
-class KScan:
-    """Full result of :func:`valid_k_intervals` with ``full=True``.
-
-    ``intervals`` (list of ``(lo, hi)``), ``transitions`` (list of
-    :class:`KTransition` in ``(k_lo, k_hi)``), ``pieces`` (list of
-    ``(lo, hi, ValidityResult)`` between consecutive transitions, judged at
-    the geometric midpoint), ``probes`` (every ``k`` where critical points were
-    searched afresh), ``uncertified`` (probes where ``critical_points``'
-    subdivision certificate left cells open), ``n_branches`` and
-    ``complete`` (no branch failed).
-    """
-
-    intervals: list
-    transitions: list
-    pieces: list
-    probes: list
-    uncertified: list
-    n_branches: int
-    complete: bool
-
-
-def _check_range(k_lo, k_hi, probe_ratio) -> tuple[float, float, float]:
-    for name, v in (("k_lo", k_lo), ("k_hi", k_hi), ("probe_ratio", probe_ratio)):
-        if np.ndim(v) != 0:
-            raise TypeError(f"{name} must be a scalar")
-    k_lo, k_hi, pr = float(k_lo), float(k_hi), float(probe_ratio)
-    if not (np.isfinite(k_lo) and np.isfinite(k_hi) and 0 < k_lo < k_hi):
-        raise ValueError(f"need 0 < k_lo < k_hi < inf, got {k_lo}, {k_hi}")
-    if not (np.isfinite(pr) and pr > 1):
-        raise ValueError(f"probe_ratio must be > 1, got {pr}")
-    return k_lo, k_hi, pr
-
-
-def _scan(world, goal, k_lo, k_hi, probe_ratio) -> KScan:
-    k_lo, k_hi, pr = _check_range(k_lo, k_hi, probe_ratio)
-    sc = Scanner(world, goal, k_lo, k_hi, pr)
-    sc.run()
-    bp = sc.breakpoints()
-    pieces = []
-    for a, b in zip(bp[:-1], bp[1:], strict=False):
-        km = float(np.sqrt(a * b))
-        nf = NavigationFunction(world, goal, km)
-        pieces.append((a, b, validity(nf, critical=sc.critical_at(km))))
-    intervals: list[tuple[float, float]] = []
-    for a, b, res in pieces:
-        if not res.valid:
-            continue
-        if intervals and intervals[-1][1] == a:
-            intervals[-1] = (intervals[-1][0], b)
-        else:
-            intervals.append((a, b))
-    trans = sorted(sc.transitions, key=lambda t: t.k)
-    failed = sum(b.failed for b in sc.branches)
-    if failed:
-        warnings.warn(
-            f"valid_k_intervals: {failed} branch trace(s) failed; transitions "
-            "on them may be missing",
-            RuntimeWarning,
-            stacklevel=3,
-        )
-    return KScan(
-        intervals=intervals,
-        transitions=trans,
-        pieces=pieces,
-        probes=sorted(sc.cache),
-        uncertified=sorted(sc.uncertified),
-        n_branches=len(sc.branches),
-        complete=not failed,
-    )
-
-
 def k_transitions(world, goal, k_lo: float, k_hi: float, *, probe_ratio=1.25):
     """Every degenerate critical point ``(q, k)`` with ``k_lo < k < k_hi``.
 
@@ -303,7 +232,7 @@ def k_transitions(world, goal, k_lo: float, k_hi: float, *, probe_ratio=1.25):
     >>> k_transitions(w, [-5, 0], 1.0, 10.0)
     []
     """
-    return _scan(world, goal, k_lo, k_hi, probe_ratio).transitions
+    return _scan(world, goal, k_lo, k_hi, probe_ratio, validity).transitions
 
 
 def valid_k_intervals(
@@ -365,7 +294,7 @@ def valid_k_intervals(
     probes (lower ``probe_ratio``), and a degenerate point where ``det H``
     touches 0 without changing sign (non-generic).
     """
-    res = _scan(world, goal, k_lo, k_hi, probe_ratio)
+    res = _scan(world, goal, k_lo, k_hi, probe_ratio, validity)
     return res if full else res.intervals
 
 
