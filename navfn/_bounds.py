@@ -153,3 +153,114 @@ def _bounds(nf, X: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
             valid &= np.all(dmin > r, axis=1)
             K += _third_bound_obstacle(dmin, (dmin - r) * (dmin + r)).sum(axis=1)
     return valid, np.where(valid, _SAFETY * K, np.inf)
+
+
+def _disc_dmin(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
+    """Least distance from a point to the discs of radius h offset (dx, dy)."""
+    d = np.sqrt(dx * dx + dy * dy)
+    d -= h
+    return np.maximum(d, 0.0, out=d)
+
+
+def _eig_frame(H: np.ndarray):
+    """Eigenvectors and eigenvalues of symmetric 2x2 matrices.
+
+    Returns ``(e, lam_e, lam_f)``: the unit eigenvector ``e`` (n, 2) of the
+    eigenvalue ``lam_e`` and the one of ``f = (-e_y, e_x)``, ``lam_f``.
+    """
+    a, b, c = H[:, 0, 0], H[:, 0, 1], H[:, 1, 1]
+    t = 0.5 * np.arctan2(2.0 * b, a - c)
+    m = 0.5 * (a + c)
+    r = np.hypot(0.5 * (a - c), b)
+    return np.stack([np.cos(t), np.sin(t)], axis=1), m + r, m - r
+
+
+def _dir_bounds(nf, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=False):
+    """Directional third-derivative bounds over the cells ``X +- h``.
+
+    Returns ``(valid, K, Ke, Kf)``: ``valid`` and ``K`` as
+    :func:`navfn._cells._bounds` (psi smooth on the closed cells; full
+    ``||D^3 psi||`` bound), and bounds on
+    ``||D^3 psi(y)[., e, .]||`` and ``||D^3 psi(y)[., f, .]||`` (operator
+    norms of the symmetric matrices ``M_e = D^3 psi(y)[., e, .]``) for ``y``
+    in the cell, with ``e`` the given unit vectors and ``f`` their normals.
+
+    For a term ``log(|y - c|^2 - r^2)`` with ``u = y - c``, ``beta = |u|^2 -
+    r^2`` and ``t = |e.u|``::
+
+        M_e = -4 (e u^T + u e^T + (e.u) I) / beta^2 + 16 (u.e) u u^T / beta^3
+
+    and ``||e u^T + u e^T|| = |u| + t`` (its eigenvalues are ``e.u +- |u|``),
+    so ``||M_e|| <= 4 |u| / beta^2 + t (8 / beta^2 + 16 |u|^2 / beta^3)``.
+    Both ``|u| / beta^2`` and ``|u|^2 / beta^3`` decrease in ``|u|``, so
+    they are bounded at the cell's point nearest ``c`` (``dmin``), and
+    ``t <= |e.(X - c)| + h (|e_x| + |e_y|)``.  The workspace term
+    ``log(R0^2 - |y|^2)`` has ``M_e = -4 (e y^T + y e^T + (e.y) I) / b^2 -
+    16 (y.e) y y^T / b^3`` (``b = R0^2 - |y|^2``), bounded the same way at
+    the cell's farthest point ``d0max`` (all factors increase in ``|y|``).
+    Each term's bound is also at most its full ``||D^3||`` bound
+    (:func:`_third_bound_obstacle`, :func:`_third_bound`), so the smaller of
+    the two is taken.  The goal's ``k log |y - q_f|^2`` gains nothing
+    (``||M_e|| >= 4 k / |u|^3``, its full norm) and keeps ``4 k / gmin^3``.
+    Near an obstacle (``beta << |u|^2``) the full bound is about
+    ``16 |u|^3 / beta^3`` while in the directions tangential to it (``t``
+    small) the directional one is about ``4 |u| / beta^2``: that is where a
+    stretched saddle's small Hessian eigenvalue points.
+
+    With ``full=False`` the full bound ``K`` is not computed (None).  With
+    ``ball=True`` the regions are the discs ``|y - X| <= h`` instead of the
+    squares (nearest and farthest distances ``|X - c| -+ h``, and
+    ``|e.(y - X)| <= h``); ``h`` may be an array, one per point.
+    """
+    R0, r = nf.R0, nf.radii
+    if ball:
+        s = h  # |e.(y - X)|, |f.(y - X)| <= s
+        dmin_ = _disc_dmin
+        gmin = dmin_(X[:, 0] - nf._gc[0], X[:, 1] - nf._gc[1], h)
+        d0max = np.hypot(X[:, 0], X[:, 1]) + h
+    else:
+        s = h * (np.abs(e[:, 0]) + np.abs(e[:, 1]))
+        dmin_ = _box_dmin
+        gmin = _box_dmin(X[:, 0] - nf._gc[0], X[:, 1] - nf._gc[1], h)
+        d0max = _box_dmax(X[:, 0], X[:, 1], h)
+    valid = (gmin > 0) & (d0max < R0)
+    out = []
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        b0 = (R0 - d0max) * (R0 + d0max)
+        plain0 = _third_bound(d0max, b0)
+        base = 4.0 * nf.k / gmin**3
+        a0 = 4.0 * d0max / (b0 * b0)
+        c0 = 8.0 / (b0 * b0) + 16.0 * d0max * d0max / (b0 * b0 * b0)
+        if len(r):
+            ux = X[None, :, 0] - nf._cc[:, 0, None]
+            uy = X[None, :, 1] - nf._cc[:, 1, None]
+            dmin = dmin_(ux, uy, h)
+            valid &= np.all(dmin > r[:, None], axis=0)
+            b = (dmin - r[:, None]) * (dmin + r[:, None])
+            plain = _third_bound_obstacle(dmin, b)
+            bb = b * b
+            aj = 4.0 * dmin / bb
+            cj = 16.0 * dmin  # in place: 8 / bb + 16 dmin dmin / (bb b)
+            cj *= dmin
+            cj /= bb * b
+            cj += 8.0 / bb
+        if full:
+            K = base + plain0
+            if len(r):
+                K = K + plain.sum(axis=0)
+            out.append(np.where(valid, _SAFETY * K, np.inf))
+        else:
+            out.append(None)
+        for vx, vy in ((e[:, 0], e[:, 1]), (-e[:, 1], e[:, 0])):
+            t0 = np.minimum(np.abs(vx * X[:, 0] + vy * X[:, 1]) + s, d0max)
+            K = base + np.minimum(a0 + t0 * c0, plain0)
+            if len(r):
+                tj = vx * ux
+                tj += vy * uy
+                np.abs(tj, out=tj)
+                tj += s
+                tj *= cj
+                tj += aj
+                K = K + np.minimum(tj, plain, out=tj).sum(axis=0)
+            out.append(np.where(valid, _SAFETY * K, np.inf))
+    return valid, out[0], out[1], out[2]

@@ -350,11 +350,14 @@ def critical_points(nf: NavigationFunction, **kwargs) -> list[CriticalPoint]:
        ``K rho**2 / 2``, where ``K`` bounds psi's third derivative on the
        cell (closed-form bounds of each log term) and ``rho`` is the cell's
        half-diagonal;
-    3. a one-root test (Kantorovich/Krawczyk type): on the concentric cell of
-       twice the size ``||H(q)^-1|| K (2 rho) = theta < 1`` (so grad psi is
-       injective there), and the chord map ``x - H(q)^-1 grad psi(x)``
-       contracts a ball around the Newton point ``x*`` into itself.  Then
-       ``x*`` is the only critical point in the doubled cell.
+    3. a one-root test (Kantorovich type): ``x*`` is two Newton steps from
+       the cell centre, ``A = H(x*)^-1``, ``eta >= |A grad psi(x*)|`` and
+       ``L`` bounds the Lipschitz constant of ``A D grad psi`` on the disc
+       ``B(x*, s)`` that just contains the cell (preconditioned: third
+       derivatives along ``H(x*)``'s eigenvectors, over its eigenvalues).
+       If ``L eta <= 1/4`` and ``s + 2 eta < 2 (1 - 2 L eta) / L``, the
+       disc holds exactly one critical point (within ``2 eta`` of ``x*``),
+       so the cell holds it or none.
 
     Cells that pass none of these are split.  When every cell is resolved the
     returned list is *proven* to be all critical points (up to rounding: the
