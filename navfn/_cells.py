@@ -27,6 +27,8 @@ from ._points import grad_hess
 
 __all__: list[str] = []
 
+_HYBRID_REACH = 8.0  # hybrid tests on cells within this many h of a boundary
+
 
 @dataclass
 class _Geo:
@@ -121,23 +123,53 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
         dx, dy = dx.take(s, axis=1), dy.take(s, axis=1)
         dmin, hit = dmin.take(s, axis=1), hit.take(s, axis=1)
         bjlo = bjlo.take(s, axis=1)
-        j = _argmin0(dmin - r)
-        ok, terms = _hybrid(
-            nf,
-            X.take(s, axis=0),
-            h,
-            j,
-            dx,
-            dy,
-            dmin,
-            bjlo,
-            hit,
-            gmin[s],
-            gmax[s],
-            d0min[s],
-            d0max[s],
-            lo_0[s],
-        )
+        ej = dmin - r
+        j, cl = _argmin0(ej)
+        terms = _terms(nf, X.take(s, axis=0), dx, dy, hit)
+        # the hybrid tests resolve boundary layers; farther out the Taylor
+        # tests do as well (skipping a test is sound: the cell is split)
+        np.minimum(cl, R0 - d0max[s], out=cl)
+        near = np.flatnonzero(cl <= _HYBRID_REACH * h)
+        ok = np.zeros(len(s), dtype=bool)
+        if 2 * len(near) > len(s):
+            ok = _hybrid(
+                nf,
+                X.take(s, axis=0),
+                h,
+                j,
+                dx,
+                dy,
+                dmin,
+                bjlo,
+                hit,
+                gmin[s],
+                gmax[s],
+                d0min[s],
+                d0max[s],
+                lo_0[s],
+                terms,
+            )
+        elif len(near):
+            sn = s[near]
+            tx, ty = terms[0].take(near, axis=1), terms[1].take(near, axis=1)
+            sub = (tx, ty, None, terms[3][near], terms[4][near], terms[5][near], None)
+            ok[near] = _hybrid(
+                nf,
+                X.take(sn, axis=0),
+                h,
+                j[near],
+                dx.take(near, axis=1),
+                dy.take(near, axis=1),
+                dmin.take(near, axis=1),
+                bjlo.take(near, axis=1),
+                hit.take(near, axis=1),
+                gmin[sn],
+                gmax[sn],
+                d0min[sn],
+                d0max[sn],
+                lo_0[sn],
+                sub,
+            )
         inside[s[ok]] = True
         o = np.flatnonzero(~ok & valid[s])  # open cells, as rows of s
         ii = s[o]
@@ -153,13 +185,14 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
 
 
 def _argmin0(e: np.ndarray) -> np.ndarray:
-    """``np.argmin(e, axis=0)`` for finite ``e`` of shape (M, n), faster.
+    """``(np.argmin(e, axis=0), e.min(axis=0))`` for finite ``e`` (M, n), faster.
 
     The first index of the column minimum, as argmin (ties included).
     """
     m = len(e)
     idx = np.arange(m)[:, None]
-    return np.where(e == e.min(axis=0), idx, m).min(axis=0)
+    emin = e.min(axis=0)
+    return np.where(e == emin, idx, m).min(axis=0), emin
 
 
 def _centre_derivs(nf, q, o, terms):
@@ -202,6 +235,29 @@ def _centre_derivs(nf, q, o, terms):
     return g, h, tabs
 
 
+def _terms(nf, X, dx, dy, hit):
+    """The gradient terms at the cell centres (for :func:`_centre_derivs`).
+
+    ``T_i = -2 (q - c_i) / beta_i`` (``tx, ty``, (M, n)), ``-2 / beta_i``
+    (``wq``; both 0 for obstacles meeting the cell) and the workspace's
+    ``2 q / beta_0`` (``t0x, t0y``) with ``|q|`` and ``beta_0`` (``d0q,
+    b0q``).
+    """
+    R0 = nf.R0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        bq = dx * dx  # in place below: fewer (M, n) temporaries
+        bq += dy * dy
+        bq -= nf._r2[:, None]
+        wq = np.divide(-2.0, bq, out=bq)
+        if hit.any():
+            wq[hit] = 0.0  # obstacles hitting the cell: 0
+        tx, ty = wq * dx, wq * dy
+        d0q = np.sqrt(X[:, 0] ** 2 + X[:, 1] ** 2)
+        b0q = (R0 - d0q) * (R0 + d0q)
+        t0x, t0y = 2.0 * X[:, 0] / b0q, 2.0 * X[:, 1] / b0q
+    return tx, ty, wq, t0x, t0y, d0q, b0q
+
+
 def _hybrid(
     nf,
     X,
@@ -217,6 +273,7 @@ def _hybrid(
     d0min,
     d0max,
     lo_0,
+    terms,
 ):
     """Near-term analytic, far-term linearised exclusion (see _geometry).
 
@@ -239,13 +296,7 @@ def _hybrid(
         # far-term values at the centre and Hessian bounds over the cell
         nhit = hit.sum(axis=0)
         anyhit = bool(nhit.any())  # else the np.where masks below are no-ops
-        bq = dx * dx  # in place below: fewer (M, n) temporaries
-        bq += dy * dy
-        bq -= r2
-        wq = np.divide(-2.0, bq, out=bq)
-        if anyhit:
-            wq[hit] = 0.0  # obstacles hitting the cell: 0
-        tx, ty = wq * dx, wq * dy  # T_i(q) = -2 (q - c_i) / beta_i(q)
+        tx, ty, _, t0x, t0y, d0q, _ = terms
         # ||D^2 log beta_i|| = 2 (d^2 + r^2) / beta^2 (eigenvalues 2/beta and
         # -2 (d^2 + r^2)/beta^2, d = |x - c_i|), decreasing in d: its cell
         # maximum is at the nearest point, dmin^2 + r^2 = bjlo + 2 r^2
@@ -255,9 +306,6 @@ def _hybrid(
         if anyhit:
             lh[hit] = 0.0
         far_hit = nhit - hit.ravel().take(jf) > 0  # a far obstacle meets the cell
-        d0q = np.sqrt(X[:, 0] ** 2 + X[:, 1] ** 2)
-        b0q = (R0 - d0q) * (R0 + d0q)
-        t0x, t0y = 2.0 * X[:, 0] / b0q, 2.0 * X[:, 1] / b0q
         b0lo = (R0 - d0max) * (R0 + d0max)
         lh0 = np.where(
             d0max < R0, 2.0 * (R0 * R0 + d0max * d0max) / (b0lo * b0lo), np.inf
@@ -302,19 +350,24 @@ def _hybrid(
         vn = np.sqrt(vx * vx + vy * vy)
         gc = nf._gc
         gn = float(np.hypot(*gc))
-        p0 = d0min - gn
+        if gn > 0:
+            # (q - q_f).q/|q| = |q| - q_f.q/|q| >= d0min - |q_f| cmax, cmax the
+            # largest cosine between q and q_f over the cell
+            s0, c0 = _angles(X[:, 0], X[:, 1], gc[0], gc[1], gn, d0q, sd0, far0)
+            p0 = d0min - gn * c0
+        else:
+            p0 = d0min
         gden0 = np.where(p0 > 0, gmax * gmax, gmin * gmin)
         rad0 = lo_0 + 2.0 * k * p0 / gden0 + (vx * hx + vy * hy) - vn * dl0
         ok |= (rad0 - eF) > 0
         if gn > 0:
-            s0, _ = _angles(X[:, 0], X[:, 1], -gc[0], -gc[1], gn, d0q, sd0, far0, False)
             tang0 = (
                 2.0 * k * gn * s0 / (gmax * gmax)
                 - np.abs(-vx * hy + vy * hx)
                 - vn * dl0
             )
             ok |= (tang0 - eF) > 0
-    return ok, (tx, ty, wq, t0x, t0y, d0q, b0q)
+    return ok
 
 
 def _parallelogram_dist(g: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
