@@ -60,6 +60,8 @@ __all__: list[str] = []
 _SLACK = 1e-11  # relative rounding allowance on computed gradients
 _SPLIT = 3  # children per side when a cell is split
 _HOPE = 2.0  # one-root test only where (cell's L bound) * rho < _HOPE
+_MIN_ROOT_BATCH = 64  # smaller batches of root tests wait (see certify)
+_DEFER_MIN_H = 1e-4  # ... while the cells are larger than this times R0
 
 
 # --------------------------------------------------------------------------
@@ -145,6 +147,13 @@ def certify(
             cand = np.flatnonzero(~exo & hope)
             keep = np.zeros(len(q), dtype=bool)
             keep[o[~exo & ~hope]] = True
+            # a root test costs about as much as splitting a few dozen cells:
+            # defer small batches while the next level exists anyway
+            # (deferring is sound: the cells are split and tested again)
+            later = split.any() or keep.any()
+            if len(cand) < _MIN_ROOT_BATCH and later and h > _DEFER_MIN_H * R0:
+                keep[o[cand]] = True
+                cand = cand[:0]
             if len(cand):
                 qc, gc, Hc = (a.take(cand, axis=0) for a in (qo, go, Ho))
                 ok, xr, Ar, er = _kantorovich.root_cells(nf, qc, gc, Hc, h, _SLACK)
