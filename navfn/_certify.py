@@ -84,7 +84,7 @@ def certify(
     max_depth: int = 30,
     max_cells: int = 600_000,
     min_size: float = 1e-10,
-    init: int = 16,
+    init: int = 32,
 ) -> Certificate:
     """Run the subdivision certificate (see the module docstring).
 
