@@ -163,7 +163,7 @@ def _world(seed, m, k, margin=0.3):
 @given(
     st.integers(0, 2**31 - 1),
     st.integers(0, 4),
-    st.floats(0.05, 0.95),
+    st.floats(0.05, 0.999),
     st.floats(0, 2 * np.pi),
     st.sampled_from([1.0, 3.0, 40.0]),
 )
@@ -186,7 +186,8 @@ def test_disc_bounds_exceed_sampled_third_derivatives(seed, m, frac, th, k):
     rng = np.random.default_rng(seed)
     targets = np.vstack([w.centers, nf.goal[None], w.boundary.center[None] + 1e-9])
     y = disc_points(x, h, targets, rng)
-    # the far point from the workspace centre is the "far" entry of c0
+    # (the ring, the points nearest / farthest from each obstacle centre,
+    # the goal and c0 - the farthest from c0 maximises the workspace term)
     assert np.all(w.clearance(y) > 0)
     f = np.array([-e[0, 1], e[0, 0]])
     for v, bound in ((e[0], Ke[0]), (f, Kf[0])):
@@ -263,6 +264,34 @@ def test_disc_validity_matches_the_geometry(seed, m, what, over):
     assert valid.tolist() == [False, True]
     assert np.isinf(K[0]) and np.isinf(Ke[0]) and np.isinf(Kf[0])
     assert np.isfinite(Ke[1]) and np.isfinite(Kf[1])
+
+
+@settings(max_examples=40)
+@given(st.integers(0, 2**31 - 1), st.integers(1, 4), st.floats(0, 2 * np.pi))
+def test_tangent_discs_are_invalid_or_carry_huge_bounds(seed, m, th):
+    """A disc tangent to an obstacle (radius = distance minus r, rounded):
+    psi is not smooth on it.  ``valid`` may come out True when rounding puts
+    the tangent point an ulp outside, but then the bounds are so large
+    (> 1e20) that no Taylor or root test can pass.  Likewise for discs
+    tangent to the workspace boundary or through the goal."""
+    nf = _world(seed, m, 2.0)
+    w = nf.world
+    x = random_free_points(w, 1, seed + 4, margin=1e-3)[0]
+    c = x - nf.c0
+    j = int(np.random.default_rng(seed).integers(m))
+    hs = np.array(
+        [
+            np.hypot(*(x - w.centers[j])) - w.radii[j],
+            np.hypot(*(x - nf.goal)),
+            nf.R0 - np.hypot(*c),
+        ]
+    )
+    e = np.repeat([[np.cos(th), np.sin(th)]], 3, axis=0)
+    valid, K, Ke, Kf = _bounds._dir_bounds(
+        nf, np.repeat(c[None], 3, 0), hs, e, True, True
+    )
+    for i in range(3):
+        assert not valid[i] or min(K[i], Ke[i], Kf[i]) > 1e20
 
 
 @settings(max_examples=20)
@@ -591,3 +620,41 @@ def test_either_side_of_the_fold_matches_dense_newton(side):
     res = assert_matches_dense_newton(nf, n=200, extra=fold_region_seeds())
     n_min = sum(p.kind == "minimum" for p in res.points[1:])
     assert n_min == (1 if side < 0 else 0)
+
+
+@pytest.mark.parametrize("gap", [1e-3, 1e-5])
+@pytest.mark.parametrize("k", [2.0, 10.0])
+def test_root_cells_sound_at_a_stretched_saddle_in_a_narrow_gap(gap, k):
+    """An obstacle ``gap`` from the workspace boundary: its only saddle sits
+    in the gap (brentq on d psi / dx along the symmetry axis).  Cells of
+    half-width 1e-4 gap .. 3 gap around and beside it pass
+    :func:`check_resolved_cells`; the ones holding it with h <= 1e-2 gap are
+    resolved (the directional bounds make the stretched saddle certifiable:
+    its Hessian's eigenvalues are ~8e10 and ~-2e5 at gap 1e-5)."""
+    import scipy.optimize
+
+    w = SphereWorld(Disk([0, 0], 10), [Disk([9 - gap, 0], 1)])
+    nf = NavigationFunction(w, [-5, 0], k)
+
+    def dpsi(x):
+        return nf.psi_gradient(np.array([[x, 0.0]]))[0, 0]
+
+    lo, hi = 10 - gap * (1 - 1e-6), 10 - gap * 1e-6
+    xs = scipy.optimize.brentq(dpsi, lo, hi, xtol=1e-15, rtol=1e-15)
+    root = np.array([[xs, 0.0]])
+    rng = np.random.default_rng(int(k))
+    for hf in (1e-4, 1e-3, 1e-2, 0.1, 0.3, 1.0, 3.0):
+        h = hf * gap
+        near = root + rng.uniform(-h, h, (10, 2))  # hold the root
+        near = near[w.contains(near)]
+        q = np.vstack(
+            [
+                near,
+                root + rng.uniform(-3 * h, 3 * h, (10, 2)),
+                root + [0.0, h],  # the root on an edge
+            ]
+        )
+        q = q[w.contains(q)]
+        ok, _, _ = check_resolved_cells(nf, q, h, root, rng)
+        if hf <= 1e-2:
+            assert len(near) == 10 and ok[:10].all()
