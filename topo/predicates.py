@@ -31,7 +31,10 @@ def circle_sign(points, centers, radii) -> np.ndarray:
     ``(5u + O(u^2)) A + 2u B < 16 u (A + B)`` in terms of the computed
     ``A, B``, plus at most ``2 * 2**-1075`` if a square underflows.  NaN/inf
     (overflow) also fail that test.  The few remaining pairs are evaluated
-    exactly with :class:`fractions.Fraction`.
+    exactly with :class:`fractions.Fraction`.  A pair with a non-finite
+    coordinate (NaN or inf) counts as outside, +1: so a NaN point is never
+    in free space (its :meth:`~topo.World.clearance` is NaN) and an infinite
+    one lies outside the workspace.
 
     Examples
     --------
@@ -52,7 +55,10 @@ def circle_sign(points, centers, radii) -> np.ndarray:
         s = a - b
         sure = np.abs(s) > 8 * _EPS * (a + b) + _TINY
     out = np.where(sure, np.sign(s), 0).astype(np.int8)
-    for i, k in zip(*np.nonzero(~sure), strict=True):
+    fin = np.isfinite(pts).all(axis=1)[:, None] & np.isfinite(c).all(axis=1)[None]
+    fin &= np.isfinite(r)[None, :]
+    out[~sure & ~fin] = 1  # a non-finite coordinate: outside
+    for i, k in zip(*np.nonzero(~sure & fin), strict=True):
         ex = Fraction(pts[i, 0]) - Fraction(c[k, 0])
         ey = Fraction(pts[i, 1]) - Fraction(c[k, 1])
         e = ex * ex + ey * ey - Fraction(r[k]) ** 2

@@ -156,6 +156,17 @@ def test_circle_sign_extreme_magnitudes():
     assert big.tolist() == [0, 0]
 
 
+def test_non_finite_points_are_never_free():
+    # NaN / inf coordinates: outside every circle, never free, no exception
+    pts = np.array([[np.nan, 0.0], [0.0, np.inf], [-np.inf, np.nan], [1.0, 1.0]])
+    got = circle_sign(pts, [[0.0, 0.0], [1.0, 1.0]], [5.0, 0.5])
+    assert got[:3].tolist() == [[1, 1]] * 3 and got[3].tolist() == [-1, -1]
+    w = World(Disk([0, 0], 10), [Disk([3, 0], 1)])
+    assert w.contains(pts).tolist() == [False, False, False, True]
+    cl = w.clearance(pts)
+    assert np.isnan(cl[0]) and cl[1] == -np.inf and not cl[2] > 0 and cl[3] > 0
+
+
 @given(worlds(), st.integers(0, 5), st.floats(0, 2 * np.pi))
 def test_points_on_boundaries_are_not_free(world, k, ang):
     """Polygon vertices (and midpoints of axis-parallel edges) are exactly on a
