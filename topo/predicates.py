@@ -32,9 +32,9 @@ def circle_sign(points, centers, radii) -> np.ndarray:
     ``A, B``, plus at most ``2 * 2**-1075`` if a square underflows.  NaN/inf
     (overflow) also fail that test.  The few remaining pairs are evaluated
     exactly with :class:`fractions.Fraction`.  A pair with a non-finite
-    coordinate (NaN or inf) counts as outside, +1: so a NaN point is never
-    in free space (its :meth:`~topo.World.clearance` is NaN) and an infinite
-    one lies outside the workspace.
+    coordinate (NaN or inf) counts as outside, +1: such a point is never in
+    free space (its :meth:`~topo.World.clearance` is NaN, or -inf when a
+    coordinate is infinite).
 
     Examples
     --------
