@@ -21,6 +21,7 @@ from navfn import (
 )
 from topo import Disk, SphereWorld
 
+from ._mp_oracle import mp_psi
 from ._random_worlds import random_free_points, random_world
 
 
@@ -54,21 +55,8 @@ def index_sum(points):
 
 def mp_psi_hessian_eigs(nf, p, dps=40):
     """Eigenvalues of psi's Hessian at p, psi evaluated directly in mpmath."""
+    psi = mp_psi(nf)
     with mp.workdps(dps):
-        k = mp.mpf(nf.k)
-        c0 = [mp.mpf(float(v)) for v in nf.c0]
-        g = [mp.mpf(float(v)) for v in nf.goal]
-        obs = [
-            (mp.mpf(float(c[0])), mp.mpf(float(c[1])), mp.mpf(float(r)))
-            for c, r in zip(nf.centers, nf.radii, strict=True)
-        ]
-
-        def psi(x, y):
-            b = mp.mpf(nf.R0) ** 2 - (x - c0[0]) ** 2 - (y - c0[1]) ** 2
-            for ox, oy, r in obs:
-                b *= (x - ox) ** 2 + (y - oy) ** 2 - r**2
-            return k * mp.log((x - g[0]) ** 2 + (y - g[1]) ** 2) - mp.log(b)
-
         x, y = mp.mpf(float(p[0])), mp.mpf(float(p[1]))
         h = mp.matrix(
             [

@@ -31,6 +31,7 @@ from navfn import (
 )
 from topo import Disk, SphereWorld
 
+from ._mp_oracle import mp_psi
 from ._random_worlds import random_free_points, random_world
 
 SAFETY = _bounds._SAFETY  # the bounds are compared after dividing it out
@@ -117,22 +118,8 @@ def fd_dir_third(nf, y, v, rel=1e-4):
 
 def mp_third(nf, p, dps=30):
     """psi's third partials ``(d30, d21, d12, d03)`` at ``p`` in mpmath."""
+    psi = mp_psi(nf)
     with mp.workdps(dps):
-        k = mp.mpf(nf.k)
-        c0 = [mp.mpf(float(v)) for v in nf.c0]
-        g = [mp.mpf(float(v)) for v in nf.goal]
-        obs = [
-            (mp.mpf(float(c[0])), mp.mpf(float(c[1])), mp.mpf(float(r)))
-            for c, r in zip(nf.centers, nf.radii, strict=True)
-        ]
-
-        def psi(x, y):
-            s = k * mp.log((x - g[0]) ** 2 + (y - g[1]) ** 2)
-            s -= mp.log(mp.mpf(nf.R0) ** 2 - (x - c0[0]) ** 2 - (y - c0[1]) ** 2)
-            for ox, oy, r in obs:
-                s -= mp.log((x - ox) ** 2 + (y - oy) ** 2 - r**2)
-            return s
-
         x, y = mp.mpf(float(p[0])), mp.mpf(float(p[1]))
         return [float(mp.diff(psi, (x, y), (3 - i, i))) for i in range(4)]
 
