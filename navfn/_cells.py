@@ -184,7 +184,7 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
     return _Geo(valid=valid, inside=inside, open_=ii, g=g, H=H, tabs=tabs, K=K)
 
 
-def _argmin0(e: np.ndarray) -> np.ndarray:
+def _argmin0(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(np.argmin(e, axis=0), e.min(axis=0))`` for finite ``e`` (M, n), faster.
 
     The first index of the column minimum, as argmin (ties included).

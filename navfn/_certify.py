@@ -69,7 +69,7 @@ _DEFER_MIN_H = 1e-4  # ... while the cells are larger than this times R0
 class Certificate:
     """Outcome of :func:`certify` (centred coordinates)."""
 
-    roots: np.ndarray  # (n, 2) certified roots of grad psi (goal excluded)
+    roots: np.ndarray  # (n, 2) distinct certified roots of grad psi (no goal)
     certified: bool  # every cell resolved
     unresolved: np.ndarray  # (u, 3) cells [x, y, half-width] left open
     n_cells: int
@@ -97,6 +97,7 @@ def certify(
     t = (np.arange(init) + 0.5) * (2 * h) - R0
     X = np.stack(np.meshgrid(t, t, indexing="ij"), -1).reshape(-1, 2)
     roots: list[tuple[np.ndarray, np.ndarray, float]] = []
+    covers: list[np.ndarray] = []  # uniqueness radii s of the roots' discs
     n_cells = n_exc = n_an = n_root = 0
     unresolved = np.empty((0, 3))
     # children on a split x split grid (split 4: two quadtree levels at once;
@@ -158,6 +159,8 @@ def certify(
                 qc, gc, Hc = (a.take(cand, axis=0) for a in (qo, go, Ho))
                 ok, xr, Ar, er = _kantorovich.root_cells(nf, qc, gc, Hc, h, _SLACK)
                 roots.extend(zip(xr, Ar, er, strict=True))
+                d = np.abs(xr - qc[ok]) + h  # the disc B(x*, s) holds the cell
+                covers.append(np.hypot(d[:, 0], d[:, 1]))
                 n_root += int(ok.sum())
                 keep[o[cand[~ok]]] = True
             split[idx[keep]] = True
@@ -171,6 +174,9 @@ def certify(
     else:
         unresolved = np.c_[X, np.full(len(X), h)]
     R = _refine_roots(nf, roots).reshape(-1, 2)
+    if roots:
+        X0 = np.array([x for x, _, _ in roots])
+        R = R[_distinct(R, X0, np.concatenate(covers))]
     return Certificate(
         roots=R,
         certified=len(unresolved) == 0,
@@ -180,6 +186,28 @@ def certify(
         n_analytic=n_an,
         n_root_cells=n_root,
     )
+
+
+def _distinct(R: np.ndarray, X0: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Indices of one report per distinct root (proven, not by a tolerance).
+
+    Report ``i`` certified that its disc ``B(X0_i, s_i)`` holds exactly one
+    root, ``R_i`` (refined, within ``eps_i << s_i`` of ``X0_i``).  So report
+    ``j`` has the same root iff ``R_j`` lies in that disc: then it is that
+    root; otherwise it differs from ``R_i``, which is in the disc.  (The
+    refined points are within rounding of the true roots, which lie either
+    within ``eps_i`` of ``X0_i`` or beyond ``s_i``, so the test is robust.)
+    """
+    d = np.hypot(R[None, :, 0] - X0[:, None, 0], R[None, :, 1] - X0[:, None, 1])
+    same = d <= s[:, None]
+    same |= same.T
+    rows = same.tolist()
+    keep: list[int] = []
+    for j in range(len(R)):  # greedy over a few dozen reports
+        row = rows[j]
+        if not any(row[i] for i in keep):
+            keep.append(j)
+    return np.array(keep, dtype=int)
 
 
 def _refine_roots(nf, roots) -> np.ndarray:
@@ -196,7 +224,7 @@ def _refine_roots(nf, roots) -> np.ndarray:
     A = np.array([a for _, a, _ in roots])
     rad = np.array([r for _, _, r in roots])
     xs, conv = newton(nf, X0, 1e-13, 30)
-    tol = 1e-12 * max(nf.R0, 1.0)
+    tol = 1e-12 * nf.R0
     off = np.hypot(*(xs - X0).T)
     bad = np.flatnonzero(~conv | (off > rad + tol))
     if len(bad):

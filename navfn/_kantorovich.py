@@ -9,7 +9,7 @@ with the preconditioned directional bound of
 Let ``H = D grad psi(x*)`` have eigenpairs ``(lam_e, e)`` and ``(lam_f,
 f)``, ``A = H^-1``, and let ``K_e``, ``K_f`` bound the directional third
 derivatives ``||D^3 psi[., e, .]||`` and ``||D^3 psi[., f, .]||`` over the
-box ``B_s = x* +- s``.  For ``z`` in ``B_s``, ``E(z) = D grad psi(z) - H``
+disc ``B_s = B(x*, s)``.  For ``z`` in ``B_s``, ``E(z) = D grad psi(z) - H``
 satisfies ``E(z) e = int_0^1 D^3 psi(x* + t (z - x*))[z - x*, e, .] dt``,
 so ``|E(z) e| <= K_e |z - x*|`` (likewise for ``f``) and ``||A E(z)|| =
 ||E(z) A|| <= ||E(z) A||_F <= L |z - x*|`` with ``L = (K_e^2 / lam_e^2 +
@@ -30,7 +30,7 @@ K_f^2 / lam_f^2)^(1/2)`` (``A e = e / lam_e``).
 
 The test takes ``x*`` two Newton steps from the cell centre (``eta`` is then
 tiny) and ``s`` the distance from ``x*`` to the cell's farthest corner, so
-``C`` lies in ``B(x*, s)``; the box ``B_s`` must be free (psi smooth on it).
+``C`` lies in ``B(x*, s)``; the disc must be free (psi smooth on it).
 A cell whose ball holds the zero ``x^`` holds it or nothing.  The cover
 radius is about ``2 / L``, against about ``0.8 / L`` for a contraction on a
 doubled cell, which saves the deepest subdivision levels around saddles

@@ -81,7 +81,7 @@ def newton(nf, q: np.ndarray, tol: float, max_iter: int):
     n = len(q)
     conv = np.zeros(n, dtype=bool)
     alive = np.ones(n, dtype=bool)
-    stol = tol * max(nf.R0, 1.0)
+    stol = tol * nf.R0
     for _ in range(max_iter):
         idx = np.flatnonzero(alive & ~conv)
         if not len(idx):

@@ -30,7 +30,7 @@ __all__ = [
 KINDS = ("minimum", "saddle", "maximum", "degenerate")
 #: ``min |lambda| <= DEGENERATE_RTOL * max |lambda|`` counts as degenerate.
 DEGENERATE_RTOL = 1e-9
-#: Roots closer than this (relative to R0) are the same critical point.
+#: Fallback Newton limits closer than this (relative to R0) are merged.
 _DEDUPE_RTOL = 1e-8
 #: Newton seeds taken from unresolved cells when the certificate gives up.
 _MAX_FALLBACK_SEEDS = 4000
@@ -132,7 +132,7 @@ def newton_refine(
     points : array_like, shape (2,) or (N, 2)
         Start points in free space.
     tol : float
-        A point has converged when its last step is below ``tol * max(R0, 1)``.
+        A point has converged when its last step is below ``tol * R0``.
     max_iter : int
         Maximum number of Newton steps.
 
@@ -160,7 +160,7 @@ def newton_refine(
 
 
 def _classify(nf: NavigationFunction, roots_c: np.ndarray) -> list[CriticalPoint]:
-    """Goal plus deduplicated, classified roots (centred coordinates in)."""
+    """Goal plus the classified roots (distinct; centred coordinates in)."""
     out: list[CriticalPoint] = []
     # phi's Hessian at the goal is exactly 2 I / beta(q_f)**(1/k) (gamma = 0
     # there), so its eigenvalues need only log beta at one point.
@@ -177,7 +177,7 @@ def _classify(nf: NavigationFunction, roots_c: np.ndarray) -> list[CriticalPoint
     )
     if not len(roots_c):
         return out
-    roots = _dedupe(roots_c, _DEDUPE_RTOL * max(nf.R0, 1.0))
+    roots = roots_c
     _, H, _, _ = _points.grad_hess(nf, roots)
     ev = np.linalg.eigvalsh(H)
     pos = roots + nf.c0
@@ -283,7 +283,15 @@ def find_critical_points(
             )
             seeds = seeds[pick]
         xs, ok = _points.newton(nf, seeds, 1e-13, 50)
-        roots = np.vstack([roots, xs[ok]])
+        # best effort: the Newton limits are merged by distance, and dropped
+        # next to a certified root (certified roots are distinct, see
+        # navfn._certify._distinct)
+        tol = _DEDUPE_RTOL * nf.R0
+        xs = _dedupe(xs[ok], tol)
+        if len(roots) and len(xs):
+            d = np.hypot(*(xs[:, None, :] - roots[None]).transpose(2, 0, 1))
+            xs = xs[d.min(axis=1) > tol]
+        roots = np.vstack([roots, xs])
     points = _classify(nf, roots)
     certified = cert.certified
     expected = 1 - len(nf.radii)

@@ -645,3 +645,26 @@ def test_root_cells_sound_at_a_stretched_saddle_in_a_narrow_gap(gap, k):
         ok, _, _ = check_resolved_cells(nf, q, h, root, rng)
         if hf <= 1e-2:
             assert len(near) == 10 and ok[:10].all()
+
+
+@pytest.mark.parametrize("scale", [1e-7, 1e5])
+def test_close_pair_is_counted_at_every_scale(scale):
+    """psi's critical points scale with the world.  Just below the fold the
+    spurious minimum and its saddle are 0.04 R0 apart; in a copy scaled by
+    1e-7 they are 4e-9 apart (below any fixed absolute tolerance), and the
+    certificate must still count both: reports are merged only when one lies
+    in the other's certified uniqueness disc."""
+    k = fold_k()[0] - 1e-4
+    ref = find_critical_points(NavigationFunction(FOLD_WORLD, FOLD_GOAL, k))
+    w = SphereWorld(
+        Disk(FOLD_WORLD.boundary.center * scale, FOLD_WORLD.boundary.radius * scale),
+        [Disk(o.center * scale, o.radius * scale) for o in FOLD_WORLD.obstacles],
+    )
+    res = find_critical_points(NavigationFunction(w, FOLD_GOAL * scale, k))
+    assert ref.certified and res.certified
+    assert [p.kind for p in res.points] == [p.kind for p in ref.points]
+    assert sum(p.kind == "minimum" for p in res.points) == 2
+    assert res.index_sum == 1 - len(FOLD_WORLD.obstacles)
+    got = np.array([p.position for p in res.points]) / scale
+    want = np.array([p.position for p in ref.points])
+    np.testing.assert_allclose(got, want, atol=1e-7 * FOLD_WORLD.boundary.radius)
