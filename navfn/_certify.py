@@ -100,8 +100,7 @@ def certify(
     covers: list[np.ndarray] = []  # uniqueness radii s of the roots' discs
     n_cells = n_exc = n_an = n_root = 0
     unresolved = np.empty((0, 3))
-    # children on a split x split grid (split 4: two quadtree levels at once;
-    # about as many cells, half the sequential passes)
+    # children on a _SPLIT x _SPLIT grid
     o = 2.0 * np.arange(_SPLIT) - (_SPLIT - 1)
     offs = np.stack(np.meshgrid(o, o, indexing="ij"), -1).reshape(-1, 2)
     for _depth in range(max_depth):
@@ -139,8 +138,9 @@ def certify(
                 exo = ge - np.abs(lam_e) * sp > Ke * r2 + so
                 exo |= gf - np.abs(lam_f) * sp > Kf * r2 + so
             n_exc += len(q) - len(o) + int(exo.sum())
-            # the doubled cell's bounds are at least the cell's: skip the
-            # root tests that must fail
+            # skip the root tests that cannot pass (a heuristic filter, and
+            # skipping is sound): passing needs L s < 2 with s >= rho, and the
+            # disc's L is about the cell's own bound th
             lam_min, _ = sym_eig_abs_min(Ho)
             with np.errstate(divide="ignore", invalid="ignore"):
                 th = np.fmin(Ko / lam_min, np.hypot(Ke / lam_e, Kf / lam_f))
@@ -213,10 +213,10 @@ def _distinct(R: np.ndarray, X0: np.ndarray, s: np.ndarray) -> np.ndarray:
 def _refine_roots(nf, roots) -> np.ndarray:
     """Polish the certified roots to ~1e-13 (batched Newton on all of them).
 
-    Each Newton limit is accepted when it lies in its root's contraction
-    ball (the ball holds exactly one root, the one certified); otherwise the
-    chord iteration ``x - A grad psi(x)``, which converges inside the ball,
-    is used instead.
+    Each Newton limit is accepted when it lies in its root's existence ball
+    ``B(x*, eps)`` (which holds exactly the certified root); otherwise the
+    chord iteration ``x - A grad psi(x)``, a contraction of that ball, is
+    used instead.
     """
     if not roots:
         return np.empty((0, 2))

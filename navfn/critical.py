@@ -2,8 +2,8 @@
 
 The critical points of phi are those of ``psi = k log gamma - log beta`` (phi
 is increasing in psi), with the same Morse indices.  :func:`critical_points`
-finds them by a quadtree subdivision that *proves* completeness cell by cell
-(see Notes), and :func:`newton_refine` is the batched Newton helper it uses.
+finds them by a subdivision into square cells that *proves* completeness
+cell by cell (see Notes), and :func:`newton_refine` is the batched Newton helper it uses.
 """
 
 from __future__ import annotations
@@ -341,8 +341,8 @@ def critical_points(nf: NavigationFunction, **kwargs) -> list[CriticalPoint]:
     Notes
     -----
     This implements the **subdivision certificate**, not only the
-    Poincare-Hopf check.  The workspace is covered by a quadtree; each square
-    cell is resolved by one of
+    Poincare-Hopf check.  The workspace is covered by a tree of square cells
+    (each split 3 x 3); each cell is resolved by one of
 
     1. an analytic test, pointwise on the cell's free points: the cell has
        no free point; or the goal term ``2k / |q - q_f|`` (near the goal) or
