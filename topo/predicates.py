@@ -49,6 +49,11 @@ def circle_sign(points, centers, radii) -> np.ndarray:
     r = np.asarray(radii, dtype=float).reshape(-1)
     dx = pts[:, None, 0] - c[None, :, 0]
     dy = pts[:, None, 1] - c[None, :, 1]
+    return _sign_from_diffs(pts, c, r, dx, dy)
+
+
+def _sign_from_diffs(pts, c, r, dx, dy) -> np.ndarray:
+    """:func:`circle_sign` given the differences ``dx, dy`` (N, M) it uses."""
     with np.errstate(over="ignore", invalid="ignore", under="ignore"):
         a = dx * dx + dy * dy
         b = (r * r)[None, :]

@@ -22,7 +22,7 @@ import numpy as np
 import shapely
 
 from .errors import InvalidWorldError
-from .predicates import _signed, circle_sign
+from .predicates import _sign_from_diffs, _signed, circle_sign
 
 __all__ = ["Disk", "Polygon", "World", "SphereWorld", "as_points"]
 
@@ -272,9 +272,12 @@ class World:
         ws = -circle_sign(pts, c0, [r0])[:, 0]
         d = _signed(r0 - np.hypot(*(pts - c0).T), ws)
         if len(self.disk_radii):
-            diff = pts[:, None, :] - self.disk_centers[None, :, :]
-            dd = np.hypot(diff[..., 0], diff[..., 1]) - self.disk_radii[None, :]
-            sg = circle_sign(pts, self.disk_centers, self.disk_radii)
+            c, r = self.disk_centers, self.disk_radii
+            dx = pts[:, None, 0] - c[None, :, 0]
+            dy = pts[:, None, 1] - c[None, :, 1]
+            sg = _sign_from_diffs(pts, c, r, dx, dy)  # the same differences
+            dd = np.hypot(dx, dy)
+            dd -= r[None, :]
             d = np.minimum(d, _signed(dd, sg).min(axis=1))
         if self.polygons:
             geoms = shapely.points(pts)
