@@ -157,10 +157,9 @@ def certify(
                 cand = cand[:0]
             if len(cand):
                 qc, gc, Hc = (a.take(cand, axis=0) for a in (qo, go, Ho))
-                ok, xr, Ar, er = _kantorovich.root_cells(nf, qc, gc, Hc, h, _SLACK)
+                ok, xr, Ar, er, sr = _kantorovich.root_cells(nf, qc, gc, Hc, h, _SLACK)
                 roots.extend(zip(xr, Ar, er, strict=True))
-                d = np.abs(xr - qc[ok]) + h  # the disc B(x*, s) holds the cell
-                covers.append(np.hypot(d[:, 0], d[:, 1]))
+                covers.append(sr)
                 n_root += int(ok.sum())
                 keep[o[cand[~ok]]] = True
             split[idx[keep]] = True

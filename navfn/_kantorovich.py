@@ -58,10 +58,11 @@ def root_cells(nf, q, g, H, h: float, slack: float):
     ``g`` and ``H`` are psi's gradient and Hessian at the centres; ``slack``
     is the relative rounding allowance on computed gradients.
 
-    Returns ``(ok, x, A, eps)``: the resolved cells (bool, (n,)) and, for
-    those, the Newton points ``x*``, the chord matrices ``A = H(x*)^-1`` and
-    the existence radii ``eps`` (``B(x*, eps)`` holds the unique zero, and
-    the chord iteration from ``x*`` with ``A`` stays in it).
+    Returns ``(ok, x, A, eps, s)``: the resolved cells (bool, (n,)) and, for
+    those, the Newton points ``x*``, the chord matrices ``A = H(x*)^-1``, the
+    existence radii ``eps`` (``B(x*, eps)`` holds the unique zero, and the
+    chord iteration from ``x*`` with ``A`` stays in it) and the uniqueness
+    radii ``s`` (``B(x*, s)`` holds the cell and no other zero).
     """
     step, _ = solve2(H, g)
     x = q - step
@@ -88,4 +89,4 @@ def root_cells(nf, q, g, H, h: float, slack: float):
         det = a * c - b * b
         A[:, 0, 0], A[:, 1, 1] = c / det, a / det
         A[:, 0, 1] = A[:, 1, 0] = -b / det
-    return ok, x[ii], A, eps[ii]
+    return ok, x[ii], A, eps[ii], s[ii]

@@ -335,7 +335,7 @@ def check_resolved_cells(nf, q, h, roots, rng, n_seed=11):
     Returns the resolved cells' mask and the oracle root each one holds.
     """
     w, c0 = nf.world, nf.c0
-    ok, x, A, eps = run_root_cells(nf, q, h)
+    ok, x, A, eps, s_out = run_root_cells(nf, q, h)
     assert x.shape == (ok.sum(), 2) and A.shape == (ok.sum(), 2, 2)
     assert eps.shape == (ok.sum(),) and np.all(eps >= 0)
     if not ok.any():
@@ -346,6 +346,8 @@ def check_resolved_cells(nf, q, h, roots, rng, n_seed=11):
     # root must exist; if the grid missed it, Newton from x* finds it)
     roots = dedupe(np.vstack([roots, newton_oracle(nf, xw)]))
     s = np.hypot(np.abs(x[:, 0] - qo[:, 0]) + h, np.abs(x[:, 1] - qo[:, 1]) + h)
+    # the reported uniqueness radius: the disc reaches the cell's far corner
+    np.testing.assert_allclose(s_out, s, rtol=1e-15)
     # the disc B(x*, s) is free and misses the goal (psi smooth on it)
     assert np.all(w.clearance(xw) > s)
     assert np.all(np.hypot(*(xw - nf.goal).T) > s)
@@ -430,7 +432,7 @@ def test_root_cells_are_sound_on_random_worlds(seed, m, k):
         span = 0.5 * np.abs(rc[iu] - rc[ju]).max(axis=1)
         two = mid[(span <= h) & (span > 0)]
         if len(two):
-            ok2, _, _, _ = run_root_cells(nf, two, h)
+            ok2 = run_root_cells(nf, two, h)[0]
             assert not ok2.any()
 
 
@@ -452,7 +454,7 @@ def test_root_cells_certify_a_well_conditioned_saddle():
     for hf in (1e-6, 1e-4, 1e-3, 1e-2):
         h = hf * nf.R0
         q = root + rng.uniform(-h, h, (20, 2))
-        ok, x, _, eps = run_root_cells(nf, q, h)
+        ok, x, _, eps, _ = run_root_cells(nf, q, h)
         assert ok.all()
         assert np.all(np.hypot(*(x - root).T) <= eps + 1e-12 * nf.R0)
         ok, _, _ = check_resolved_cells(nf, q, h, root, rng)
@@ -532,7 +534,7 @@ def test_root_cells_reject_a_cell_with_a_saddle_and_a_spurious_minimum(dk):
         # centres for which the cell still holds both points
         room = h - np.abs(ps - pm) / 2
         q = mid + rng.uniform(-1, 1, (30, 2)) * room
-        ok, _, _, _ = run_root_cells(nf, q, h)
+        ok = run_root_cells(nf, q, h)[0]
         assert not ok.any()
         xs = _two_newton_steps(nf, q + nf.c0)
         s = np.hypot(*(np.abs(xs - nf.c0 - q) + h).T)
