@@ -131,45 +131,31 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
         np.minimum(cl, R0 - d0max[s], out=cl)
         near = np.flatnonzero(cl <= _HYBRID_REACH * h)
         ok = np.zeros(len(s), dtype=bool)
-        if 2 * len(near) > len(s):
-            ok = _hybrid(
+        sel = None if 2 * len(near) > len(s) else near  # None: all (no copies)
+        if sel is None or len(sel):
+
+            def col(a):  # the selected cells of an (n,) or (M, n) array
+                return a if sel is None else a.take(sel, axis=-1)
+
+            tx, ty, _, t0x, t0y, d0q, _ = terms
+            res = _hybrid(
                 nf,
-                X.take(s, axis=0),
+                X.take(s if sel is None else s[sel], axis=0),
                 h,
-                j,
-                dx,
-                dy,
-                dmin,
-                bjlo,
-                hit,
-                gmin[s],
-                gmax[s],
-                d0min[s],
-                d0max[s],
-                lo_0[s],
-                terms,
+                col(j),
+                col(dx),
+                col(dy),
+                col(dmin),
+                col(bjlo),
+                col(hit),
+                col(gmin[s]),
+                col(gmax[s]),
+                col(d0min[s]),
+                col(d0max[s]),
+                col(lo_0[s]),
+                (col(tx), col(ty), None, col(t0x), col(t0y), col(d0q), None),
             )
-        elif len(near):
-            sn = s[near]
-            tx, ty = terms[0].take(near, axis=1), terms[1].take(near, axis=1)
-            sub = (tx, ty, None, terms[3][near], terms[4][near], terms[5][near], None)
-            ok[near] = _hybrid(
-                nf,
-                X.take(sn, axis=0),
-                h,
-                j[near],
-                dx.take(near, axis=1),
-                dy.take(near, axis=1),
-                dmin.take(near, axis=1),
-                bjlo.take(near, axis=1),
-                hit.take(near, axis=1),
-                gmin[sn],
-                gmax[sn],
-                d0min[sn],
-                d0max[sn],
-                lo_0[sn],
-                sub,
-            )
+            ok[slice(None) if sel is None else sel] = res
         inside[s[ok]] = True
         o = np.flatnonzero(~ok & valid[s])  # open cells, as rows of s
         ii = s[o]
