@@ -1,0 +1,9 @@
+"""Figures of scenarios, navigation functions, reports and runs (matplotlib).
+
+Every function draws on a given :class:`matplotlib.axes.Axes` (``ax=None``
+makes a new figure) and returns the Axes; all of them work headless (Agg).
+"""
+
+from __future__ import annotations
+
+__all__: list[str] = []
