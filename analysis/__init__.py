@@ -2,3 +2,4 @@
 
 from .control import *  # noqa: F403
 from .scenario import *  # noqa: F403
+from .summary import *  # noqa: F403

@@ -14,29 +14,23 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
 import click
-import numpy as np
 
-from topo import (
-    InvalidWorldError,
-    PathError,
-    ScenarioError,
-    check_cycles,
-    comm_graph,
-    line_of_sight,
-)
+from topo import InvalidWorldError, ScenarioError
 
 from ._validate import one_line
 from .scenario import Scenario, load_scenario
+from .summary import cycles_summary, graph_summary
 
 __all__ = [
     "EXIT_OK",
     "EXIT_BAD_INPUT",
+    "EXIT_FINDING",
+    "EXIT_COUNTEREXAMPLE",
     "BAD_INPUT_ERRORS",
     "BadInput",
     "handle_errors",
@@ -44,8 +38,6 @@ __all__ = [
     "json_option",
     "load",
     "emit_json",
-    "graph_summary",
-    "cycles_summary",
     "main",
 ]
 
@@ -53,6 +45,10 @@ EXIT_OK = 0
 """Success."""
 EXIT_BAD_INPUT = 2
 """Bad input (invalid scenario, missing/unreadable file) or usage error."""
+EXIT_FINDING = 3
+"""A negative finding (``check``: verdict ``infeasible``)."""
+EXIT_COUNTEREXAMPLE = 4
+"""``check --simulate`` confirmed a counterexample to the conjecture."""
 
 BAD_INPUT_ERRORS: tuple[type[Exception], ...] = (ScenarioError, InvalidWorldError)
 """Library errors that :func:`handle_errors` reports as bad input (exit 2)."""
@@ -106,89 +102,6 @@ def load(path: Path) -> Scenario:
 def emit_json(obj: Any) -> None:
     """Print ``obj`` as indented JSON on stdout (non-finite floats refused)."""
     click.echo(json.dumps(obj, indent=2, allow_nan=False))
-
-
-def _finite_or_none(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
-
-
-def graph_summary(scenario: Scenario, at: str = "start") -> dict[str, Any]:
-    """Communication graph of ``scenario`` at its start or goal, as plain data.
-
-    Parameters
-    ----------
-    scenario : Scenario
-    at : {"start", "goal"}
-
-    Returns
-    -------
-    dict
-        ``at``, ``n_robots``, ``rho_max``, ``n_desired``; ``edges``: one dict
-        per edge of :func:`topo.comm_graph` sorted by ``(i, j)``, with ``i``,
-        ``j``, ``distance``, ``clearance`` (None when there are no obstacles,
-        i.e. infinite) and ``desired``; ``broken``: each desired link that
-        does not hold, in G* order, with ``i``, ``j``, ``distance``,
-        ``range`` (within ``rho_max``), ``line_of_sight`` and ``reasons``.
-
-    Examples
-    --------
-    >>> from topo import Disk, SphereWorld
-    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
-    >>> q = [[-3, 0], [3, 0], [-3, 3]]
-    >>> s = Scenario(w, q, q, [(0, 1), (0, 2)], 7.0)
-    >>> g = graph_summary(s)
-    >>> [(e["i"], e["j"], e["desired"]) for e in g["edges"]]
-    [(0, 2, True), (1, 2, False)]
-    >>> g["broken"][0]["reasons"]
-    ['line of sight']
-    """
-    if at not in ("start", "goal"):
-        raise ValueError(f"at must be 'start' or 'goal', got {at!r}")
-    pos = scenario.starts if at == "start" else scenario.goals
-    G = comm_graph(scenario.world, pos, scenario.rho_max)
-    desired = set(scenario.links)
-    edges = [
-        {
-            "i": i,
-            "j": j,
-            "distance": float(a["distance"]),
-            "clearance": _finite_or_none(a["clearance"]),
-            "desired": (i, j) in desired,
-        }
-        for i, j, a in sorted(
-            (min(u, w), max(u, w), a) for u, w, a in G.edges(data=True)
-        )
-    ]
-    missing = [e for e in scenario.links if not G.has_edge(*e)]
-    broken = []
-    if missing:
-        idx = np.array(missing, dtype=int)
-        a, b = pos[idx[:, 0]], pos[idx[:, 1]]
-        dist = np.hypot(*(b - a).T)
-        los = np.atleast_1d(line_of_sight(scenario.world, a, b))
-        for (i, j), d, ok in zip(missing, dist, los, strict=True):
-            in_range = bool(d <= scenario.rho_max)
-            reasons = ([] if in_range else ["range"]) + (
-                [] if ok else ["line of sight"]
-            )
-            broken.append(
-                {
-                    "i": i,
-                    "j": j,
-                    "distance": float(d),
-                    "range": in_range,
-                    "line_of_sight": bool(ok),
-                    "reasons": reasons,
-                }
-            )
-    return {
-        "at": at,
-        "n_robots": scenario.n_robots,
-        "rho_max": scenario.rho_max,
-        "n_desired": len(scenario.links),
-        "edges": edges,
-        "broken": broken,
-    }
 
 
 def _format_graph(name: str, g: dict[str, Any]) -> str:
@@ -283,32 +196,6 @@ def graph(scenario: Path, at: str, as_json: bool) -> None:
         emit_json(g)
     else:
         click.echo(_format_graph(scenario.name, g))
-
-
-def cycles_summary(scenario: Scenario) -> dict[str, Any]:
-    """Homotopy check of G*'s cycles (Sect. III.B, Fig. 2) as plain data.
-
-    Returns :meth:`topo.CycleReport.to_dict` with ``"checked": True``; when a
-    desired link is not in free space at the start or the goal (so its
-    segment is no path), ``{"checked": False, "reason": ...}`` instead.
-
-    Examples
-    --------
-    >>> from topo import Disk, SphereWorld
-    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
-    >>> ring = [[-3, -3], [3, -3], [0, 3]]        # encloses the obstacle
-    >>> side = [[3, 2], [6, 2], [4.5, 5]]          # does not
-    >>> r = cycles_summary(Scenario(w, ring, side, [(0, 1), (1, 2), (0, 2)], 7.0))
-    >>> r["necessary"], r["witness"]["kind"]
-    (False, 'single')
-    """
-    try:
-        rep = check_cycles(
-            scenario.world, scenario.links, scenario.starts, scenario.goals
-        )
-    except PathError as exc:
-        return {"checked": False, "reason": one_line(str(exc))}
-    return {"checked": True, **rep.to_dict()}
 
 
 def _format_cycles(name: str, r: dict[str, Any]) -> str:
