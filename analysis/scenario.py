@@ -176,7 +176,7 @@ class Scenario:
 
     # ----------------------------------------------------------- conversion
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict in schema ``swarmlink.scenario/1`` (all control keys)."""
+        """JSON-ready dict in schema ``swarmlink.scenario/1`` (see :meth:`Control.to_dict`)."""
         robots = []
         for s, g, k in zip(self.starts, self.goals, self.own_k, strict=True):
             r: dict[str, Any] = {"start": s.tolist(), "goal": g.tolist()}

@@ -69,7 +69,10 @@ BASE = {
 }
 
 ROOT_KEYS = "schema, world, robots, links, rho_max, control"
-CONTROL_KEYS = "k, alpha, range_margin, los_margin, dt, max_speed, max_time"
+CONTROL_KEYS = (
+    "k, alpha, range_margin, los_margin, dt, max_speed, max_time, "
+    "mode, method, coupling, goal_tolerance, stall_window"
+)
 
 
 def _set(d, path, value):
