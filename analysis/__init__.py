@@ -1,5 +1,6 @@
 """swarmlink.analysis: scenarios, potentials, simulation, reports and the CLI."""
 
 from .control import *  # noqa: F403
+from .report import *  # noqa: F403
 from .scenario import *  # noqa: F403
 from .summary import *  # noqa: F403
