@@ -142,6 +142,8 @@ def main() -> None:
       1  internal error (a bug: please report it)
       2  bad input (invalid scenario, missing or unreadable file) or bad
          usage; one line on stderr names the field and the reason
+      3  negative finding (check: verdict infeasible)
+      4  check --simulate confirmed a counterexample
     """
 
 
@@ -246,3 +248,87 @@ def cycles(scenario: Path, as_json: bool) -> None:
         emit_json(r)
     else:
         click.echo(_format_cycles(scenario.name, r))
+
+
+@main.command()
+@scenario_argument
+@json_option
+@click.option(
+    "--simulate",
+    is_flag=True,
+    help="Also run the simulator (margin mode) and look for a counterexample.",
+)
+@click.option(
+    "--k-intervals",
+    "k_intervals",
+    is_flag=True,
+    help="Also compute each robot's valid k intervals (slower).",
+)
+@click.option(
+    "--plot",
+    "plot_file",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Draw the world, G*, cycles and offending separatrices to FILE.",
+)
+@handle_errors
+def check(
+    scenario: Path,
+    as_json: bool,
+    simulate: bool,
+    k_intervals: bool,
+    plot_file: Path | None,
+) -> None:
+    """Feasibility report of SCENARIO: can it be solved, is it covered?
+
+    Runs every check (links at start and goal, homotopy of G*'s cycles,
+    Remark 3.1, connectivity, navigation-function validity, separatrix
+    crossings, convex obstacles, same side of the descents) and prints a
+    verdict: covered (the conjecture predicts success), open (a hypothesis
+    fails; the reasons name it) or infeasible (the certificate is named).
+
+    \b
+    Exit status:
+      0  verdict covered or open
+      3  verdict infeasible
+      4  --simulate confirmed a counterexample to the conjecture
+      2  bad input or usage
+
+    \b
+    Example:
+      swarmlink check examples/fig7.json
+      swarmlink check examples/fig2_infeasible.json --json
+      swarmlink check examples/split.json --simulate --plot split.png
+    """
+    from .report import feasibility_report
+
+    s = load(scenario)
+    rep = feasibility_report(s, simulate=simulate, k_intervals=k_intervals)
+    if plot_file is not None:
+        _save_report_plot(rep, s, plot_file)
+    if as_json:
+        emit_json(rep.to_dict())
+    else:
+        click.echo(rep.format(scenario.name))
+    if rep.counterexample:
+        raise SystemExit(EXIT_COUNTEREXAMPLE)
+    if rep.verdict == "infeasible":
+        raise SystemExit(EXIT_FINDING)
+
+
+def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
+    """Draw :func:`analysis.plot.plot_report` to ``path`` (bad path: exit 2)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plot import plot_report
+
+    ax = plot_report(rep, s)
+    try:
+        ax.figure.savefig(path, dpi=130, bbox_inches="tight")
+    except (OSError, ValueError) as exc:
+        raise BadInput(f"--plot: {exc}") from None
+    finally:
+        plt.close(ax.figure)
