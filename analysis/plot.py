@@ -7,3 +7,7 @@ makes a new figure) and returns the Axes; all of them work headless (Agg).
 from __future__ import annotations
 
 __all__: list[str] = []
+
+from ._plot_report import plot_navfn, plot_report, plot_scenario  # noqa: E402
+
+__all__ += ["plot_scenario", "plot_navfn", "plot_report"]
