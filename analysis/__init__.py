@@ -1,6 +1,7 @@
 """swarmlink.analysis: scenarios, potentials, simulation, reports and the CLI."""
 
 from .control import *  # noqa: F403
+from .direction import *  # noqa: F403
 from .report import *  # noqa: F403
 from .scenario import *  # noqa: F403
 from .summary import *  # noqa: F403

@@ -1,0 +1,540 @@
+"""Feasible motion directions in the plane: Algorithm 1 and its batched form.
+
+A *feasible direction* for vectors ``v_1 .. v_P`` (negative gradients of the
+potentials a robot must not increase, or margin-mode constraint vectors) is a
+``u`` with ``u . v_i >= 0`` for every ``i`` (paper, Sect. V-A).  In the plane
+one exists exactly when the vectors lie in a closed half-plane through the
+origin, i.e. when they do not positively span the plane.
+
+Two methods are offered:
+
+``"paper"``
+    Algorithm 1 of the paper (Sect. V-B) with three fixes: the inputs are
+    normalised first (the literal algorithm's answer depends on gradient
+    magnitudes, which underflow at large navigation-function ``k``); a cone
+    of zero width (one vector, or parallel vectors) returns the common
+    direction instead of the literal ``u = 0``; and the extreme vectors
+    ``v_a``, ``v_b`` of the cone are found from the largest angular gap
+    (sort, ``O(P log P)``) instead of ``P (P - 1) / 2`` cross products.
+``"goal_closest"``
+    ``vectors[0]`` is the goal; the rest are constraints.  Returns the unit
+    direction of the cone ``K = {u : u . v_i >= 0, i >= 1}`` closest to the
+    goal: the goal itself when it is admissible, else the normalised
+    projection of the goal onto ``K`` (what a CBF-style QP returns), in closed
+    form.
+
+Tolerances (module constants):
+
+* :data:`ANGLE_TOL` = 1e-12 rad.  The vectors are declared feasible when the
+  largest angular gap between consecutive unit vectors is ``>= pi -
+  ANGLE_TOL``.  So a returned ``u`` satisfies ``u . v_i / |v_i| >= -1e-12``
+  (about ``sin(ANGLE_TOL)`` plus rounding) for every input vector, and
+  exactly ``>= 0`` up to rounding when the vectors lie in a closed half-plane.
+* :data:`PARALLEL_TOL` = 1e-9 rad.  A cone narrower than this counts as
+  zero width: its vectors are parallel and ``u`` is their common direction
+  (the normalised sum of the two extreme unit vectors).
+* A vector is ignored when it is exactly zero (both components ``== 0``);
+  any non-zero finite vector, however small, is normalised without
+  underflow (scaled by its largest component first).
+
+Every direction returned is a unit vector, or ``(0, 0)`` when there is
+nothing to follow (no non-zero vector, or a zero goal for
+``"goal_closest"``).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = [
+    "ANGLE_TOL",
+    "PARALLEL_TOL",
+    "METHODS",
+    "Composition",
+    "feasible_direction",
+    "feasible_directions",
+    "compose_direction",
+    "compose_directions",
+]
+
+#: Slack (radians) of the feasibility test: largest gap >= pi - ANGLE_TOL.
+ANGLE_TOL = 1e-12
+#: Cones narrower than this (radians) are zero-width: u is the common direction.
+PARALLEL_TOL = 1e-9
+#: The methods :func:`feasible_direction` accepts.
+METHODS = ("paper", "goal_closest")
+
+_TWO_PI = 2.0 * np.pi
+
+
+class Composition(NamedTuple):
+    """Result of :func:`compose_direction`.
+
+    Attributes
+    ----------
+    u : ndarray, shape (2,)
+        Unit motion direction, or zeros when the robot stops (or has nothing
+        to follow).
+    dropped : tuple of str
+        What was given up, in order: ``()``, ``("goal",)`` or
+        ``("goal", "constraints")`` (the robot stops).
+    method : str
+        The method used.
+    """
+
+    u: np.ndarray
+    dropped: tuple[str, ...]
+    method: str
+
+
+# ----------------------------------------------------------------- checking
+def _check_method(method) -> str:
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    return method
+
+
+def _check_alpha(alpha) -> float:
+    if np.ndim(alpha) != 0:
+        raise TypeError("alpha must be a scalar, got an array")
+    a = float(alpha)
+    if not 0.0 <= a <= 1.0:
+        raise ValueError(f"alpha: must be in [0, 1], got {a}")
+    return a
+
+
+def _check_stack(V, mask, name: str = "V") -> tuple[np.ndarray, np.ndarray]:
+    V = np.asarray(V, dtype=float)
+    if V.ndim != 3 or V.shape[2] != 2:
+        raise ValueError(f"{name}: expected shape (n, P, 2), got {V.shape}")
+    if mask is None:
+        mask = np.ones(V.shape[:2], dtype=bool)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.shape != V.shape[:2]:
+        raise ValueError(
+            f"mask: expected shape {V.shape[:2]} to match {name}, got {mask.shape}"
+        )
+    if not np.all(np.isfinite(V[mask])):
+        raise ValueError(f"{name}: vectors must be finite")
+    return V, mask
+
+
+# ------------------------------------------------------------------ kernels
+def _unit(V: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors (zeros where invalid or zero) and the updated mask."""
+    m = np.maximum(np.abs(V[..., 0]), np.abs(V[..., 1]))
+    valid = valid & (m > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        W = V / np.where(valid, m, 1.0)[..., None]  # largest component is +-1
+        W /= np.hypot(W[..., 0], W[..., 1])[..., None]
+    W[~valid] = 0.0
+    return W, valid
+
+
+class _Cone(NamedTuple):
+    count: np.ndarray  # (n,) number of non-zero vectors
+    feasible: np.ndarray  # (n,) bool: they lie in a closed half-plane
+    va: np.ndarray  # (n, 2) clockwise extreme unit vector (start of the cone)
+    vb: np.ndarray  # (n, 2) counter-clockwise extreme unit vector
+    width: np.ndarray  # (n,) angular width of the cone (<= pi when feasible)
+    line: np.ndarray  # (n,) two gaps >= pi: every vector on one line (both ways)
+
+
+def _cone(U: np.ndarray, valid: np.ndarray) -> _Cone:
+    """Extreme vectors of the cone of unit vectors ``U`` (n, P, 2), batched.
+
+    Sort the angles along axis 1; the largest circular gap between
+    consecutive angles is the complement of the cone.  ``v_a`` follows the
+    gap (every other vector is counter-clockwise of it: ``v_a x v_j >= 0``)
+    and ``v_b`` precedes it (``v_b x v_l <= 0``), as in Algorithm 1.
+    """
+    n, P = valid.shape
+    rows = np.arange(n)
+    count = valid.sum(axis=1)
+    if P == 0:
+        z = np.zeros((n, 2))
+        return _Cone(count, np.ones(n, bool), z, z.copy(), np.zeros(n), z[:, 0] > 0)
+    ang = np.where(valid, np.arctan2(U[..., 1], U[..., 0]), np.inf)
+    order = np.argsort(ang, axis=1, kind="stable")
+    s = np.take_along_axis(ang, order, axis=1)
+    gaps = np.full((n, P), -np.inf)
+    last = np.maximum(count - 1, 0)
+    if P > 1:
+        inner = np.arange(P - 1)[None, :] < last[:, None]
+        with np.errstate(invalid="ignore"):
+            gaps[:, :-1] = np.where(inner, s[:, 1:] - s[:, :-1], -np.inf)
+    with np.errstate(invalid="ignore"):
+        wrap = s[:, 0] + _TWO_PI - s[rows, last]
+    gaps[rows, last] = np.where(count >= 1, wrap, -np.inf)
+    k = np.argmax(gaps, axis=1)
+    g = gaps[rows, k]
+    start = np.where(count >= 1, (k + 1) % np.maximum(count, 1), 0)
+    va = U[rows, order[rows, start]]
+    vb = U[rows, order[rows, k]]
+    feasible = (count == 0) | (g >= np.pi - ANGLE_TOL)
+    width = np.where(count >= 1, _TWO_PI - g, 0.0)
+    gaps[rows, k] = -np.inf
+    line = (count >= 2) & (np.max(gaps, axis=1) >= np.pi - ANGLE_TOL)
+    return _Cone(count, feasible, va, vb, width, line)
+
+
+def _rot_plus(v: np.ndarray) -> np.ndarray:
+    """Rot(k, +90 deg) v."""
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def _rot_minus(v: np.ndarray) -> np.ndarray:
+    """Rot(k, -90 deg) v."""
+    return np.stack([v[..., 1], -v[..., 0]], axis=-1)
+
+
+def _normalise_rows(u: np.ndarray) -> np.ndarray:
+    m = np.maximum(np.abs(u[:, 0]), np.abs(u[:, 1]))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = u / np.where(m > 0, m, 1.0)[:, None]
+        w /= np.where(m > 0, np.hypot(w[:, 0], w[:, 1]), 1.0)[:, None]
+    return w
+
+
+def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
+    """Algorithm 1 on unit vectors, batched; NaN rows when infeasible."""
+    c = _cone(U, valid)
+    u = alpha * _rot_plus(c.va) + (1.0 - alpha) * _rot_minus(c.vb)
+    narrow = c.width <= PARALLEL_TOL
+    u[narrow] = c.va[narrow] + c.vb[narrow]  # zero width: the common direction
+    u = _normalise_rows(u)
+    u[c.count == 0] = 0.0
+    u[~c.feasible] = np.nan
+    return u
+
+
+def _goal_closest(U: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Unit direction of ``K = {u : u . U_i >= 0, i >= 1}`` closest to U_0."""
+    g = U[:, 0]
+    Uc, vc = U[:, 1:], valid[:, 1:]
+    c = _cone(Uc, vc)
+    dots = np.einsum("npk,nk->np", Uc, g)
+    admissible = np.all(np.where(vc, dots >= 0, True), axis=1)
+    # K is the arc from Rot(-90) v_b (clockwise end) to Rot(+90) v_a; when
+    # the constraints lie on one line (both ways) K is that line's normal,
+    # both rays: Rot(+90) v_a and its opposite
+    ea, eb = _rot_plus(c.va), _rot_minus(c.vb)
+    eb = np.where(c.line[:, None], -ea, eb)
+    da, db = np.sum(ea * g, axis=1), np.sum(eb * g, axis=1)
+    edge = np.where((da >= db)[:, None], ea, eb)
+    u = np.where(admissible[:, None], g, edge)
+    u[~valid[:, 0]] = 0.0  # zero goal: the QP answer u = 0
+    u[~c.feasible] = np.nan  # K = {0}
+    return u
+
+
+def _directions(U, valid, alpha: float, method: str) -> np.ndarray:
+    if method == "paper":
+        return _paper(U, valid, alpha) + 0.0  # + 0.0: no negative zeros
+    if U.shape[1] == 0:
+        raise ValueError("vectors: goal_closest needs the goal as vectors[0]")
+    return _goal_closest(U, valid) + 0.0
+
+
+# --------------------------------------------------------------- public API
+def feasible_directions(V, mask=None, alpha: float = 0.5, method: str = "paper"):
+    """Algorithm 1 for many robots at once (no Python loop over robots).
+
+    Parameters
+    ----------
+    V : array_like, shape (n, P, 2)
+        Row ``r`` holds robot ``r``'s vectors (``u . v >= 0`` wanted).  For
+        ``method="goal_closest"`` column 0 is the goal.
+    mask : array_like of bool, shape (n, P), optional
+        Which vectors are present (default: all).  Masked-out and exactly
+        zero vectors are ignored; for ``"goal_closest"`` a masked-out goal
+        counts as a zero goal.
+    alpha : float
+        Algorithm 1's blend weight in [0, 1] (``"paper"`` only).
+    method : {"paper", "goal_closest"}
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        Unit directions; zero rows when there is nothing to follow; NaN rows
+        where no feasible direction exists.
+
+    Raises
+    ------
+    ValueError
+        Unknown method, alpha outside [0, 1], bad shapes, non-finite vectors.
+    TypeError
+        Array-valued alpha.
+
+    Notes
+    -----
+    ``O(n P log P)``: one ``numpy.argsort`` along axis 1 and the largest
+    circular gap between sorted angles.  Row ``r`` equals
+    ``feasible_direction(V[r][mask[r]], alpha, method)`` (NaN for None).
+
+    Examples
+    --------
+    >>> V = np.array([[[1.0, 0], [0, 1]], [[1.0, 0], [-1, 0]], [[1.0, 0], [0, 0]]])
+    >>> np.round(feasible_directions(V), 4).tolist()
+    [[0.7071, 0.7071], [0.0, -1.0], [1.0, 0.0]]
+    >>> feasible_directions([[[1.0, 0], [-1, 1], [-1, -1]]]).tolist()
+    [[nan, nan]]
+    >>> feasible_directions(np.zeros((0, 3, 2))).shape
+    (0, 2)
+    """
+    method = _check_method(method)
+    alpha = _check_alpha(alpha)
+    V, mask = _check_stack(V, mask)
+    U, valid = _unit(V, mask)
+    return _directions(U, valid, alpha, method)
+
+
+def feasible_direction(vectors, alpha: float = 0.5, method: str = "paper"):
+    """Algorithm 1: a unit ``u`` with ``u . v_i >= 0`` for every ``v_i``, or None.
+
+    Parameters
+    ----------
+    vectors : array_like, shape (P, 2)
+        The negative gradients / constraint vectors; for
+        ``method="goal_closest"`` ``vectors[0]`` is the goal and the rest are
+        constraints.  Exactly zero vectors are ignored.
+    alpha : float
+        Weight between ``Rot(+90) v_a`` and ``Rot(-90) v_b`` (``"paper"``);
+        0.5 gives the bisector of the cone of the vectors.
+    method : {"paper", "goal_closest"}
+
+    Returns
+    -------
+    ndarray, shape (2,), or None
+        ``"paper"``: the normalised ``alpha Rot(+90) v_a + (1 - alpha)
+        Rot(-90) v_b`` of the unit vectors, the common direction for a
+        zero-width cone, ``(0, 0)`` without non-zero vectors, and None
+        exactly when no closed half-plane holds them all (they positively
+        span the plane; see :data:`ANGLE_TOL`).
+
+        ``"goal_closest"``: the goal's own unit direction when it satisfies
+        every constraint; otherwise the edge of ``K = {u : u . v_i >= 0, i
+        >= 1}`` nearer to the goal, which is the normalised Euclidean
+        projection of the goal onto ``K`` (the QP ``min |u - g|^2`` s.t. ``u
+        . v_i >= 0``) whenever that projection is non-zero.  When it is zero
+        (every admissible direction is >= 90 degrees from the goal) the QP
+        would stop; the nearer edge is still returned, with ``u . g < 0``
+        (:func:`compose_direction` reports such a goal as dropped).  A zero
+        goal gives ``(0, 0)`` (the QP answer); None exactly when ``K = {0}``
+        (the constraints positively span the plane).
+
+    Raises
+    ------
+    ValueError, TypeError
+        As :func:`feasible_directions`.
+
+    Notes
+    -----
+    ``O(P log P)`` (a sort of the angles).  For ``alpha != 0.5`` the
+    literal blend tends to a vector perpendicular to the cone as its width
+    tends to 0, so the zero-width rule (:data:`PARALLEL_TOL`) makes the
+    answer jump there; at ``alpha = 0.5`` it is continuous.
+
+    Examples
+    --------
+    >>> feasible_direction([[1.0, 0.0], [0.0, 1.0]]).round(4).tolist()
+    [0.7071, 0.7071]
+    >>> feasible_direction([[2.0, 0.0], [1e-300, 0.0]]).tolist()  # parallel
+    [1.0, 0.0]
+    >>> feasible_direction([[1.0, 0.0], [-1.0, 0.0]]).tolist()  # antiparallel
+    [0.0, -1.0]
+    >>> feasible_direction([[1.0, 0.0], [-1.0, 1.0], [-1.0, -1.0]]) is None
+    True
+    >>> feasible_direction([[0.0, 1.0], [1.0, 0.0]], method="goal_closest").tolist()
+    [0.0, 1.0]
+    >>> feasible_direction([[-1.0, 1.0], [1.0, 0.0]], method="goal_closest").tolist()
+    [0.0, 1.0]
+    """
+    v = np.asarray(vectors, dtype=float)
+    if v.size == 0:
+        v = v.reshape(0, 2)
+    if v.ndim != 2 or v.shape[1] != 2:
+        raise ValueError(f"vectors: expected shape (P, 2), got {v.shape}")
+    u = feasible_directions(v[None], None, alpha, method)[0]
+    return None if np.isnan(u[0]) else u
+
+
+def compose_directions(
+    goals,
+    C,
+    mask=None,
+    *,
+    alpha: float = 0.5,
+    method: str = "paper",
+    obstacle_normals=None,
+    obstacle_mask=None,
+):
+    """Prioritised composition for a whole swarm (one call per tick).
+
+    For each robot: try the goal together with its link constraints; if no
+    direction satisfies them all, drop the goal and keep the constraints,
+    adding the robot's obstacle-clearance half-planes (``obstacle_normals``:
+    outward normals of the obstacles within the margin; the goal's
+    navigation function was the only barrier against obstacles); if that is
+    still infeasible, stop (``u = 0``), which is safe because the other robot
+    of each link keeps its own constraint.
+
+    Parameters
+    ----------
+    goals : array_like, shape (n, 2)
+        Goal directions (negative navigation-function gradients).
+    C : array_like, shape (n, P, 2)
+        Link constraint vectors (``u . c >= 0`` wanted).
+    mask : array_like of bool, shape (n, P), optional
+        Which constraints are active (default: all).
+    alpha : float
+    method : {"paper", "goal_closest"}
+    obstacle_normals : array_like, shape (n, Q, 2), optional
+    obstacle_mask : array_like of bool, shape (n, Q), optional
+
+    Returns
+    -------
+    U : ndarray, shape (n, 2)
+        Unit directions; zero rows where the robot stops or has nothing to
+        follow.
+    dropped_goal : ndarray of bool, shape (n,)
+        The goal was dropped.
+    stopped : ndarray of bool, shape (n,)
+        Even the constraints (with the obstacle half-planes) were infeasible:
+        ``U`` is zero.
+
+    Notes
+    -----
+    Both methods drop the goal in exactly the same rows: those where the
+    goal and the constraints do not lie in a closed half-plane.  With the
+    goal kept, ``"goal_closest"`` returns the admissible direction closest
+    to the goal; with it dropped, the direction of the constraint (and
+    obstacle) cone closest to the goal.
+
+    Examples
+    --------
+    >>> goals = np.array([[1.0, 0], [1, 0], [1, 0]])
+    >>> C = np.array([[[0.0, 1], [0, 0]], [[-1.0, 1], [-1, -1]], [[0.0, 1], [0, -1]]])
+    >>> U, dg, st = compose_directions(goals, C, np.array([[1, 0], [1, 1], [1, 1]], bool))
+    >>> np.round(U, 4).tolist(), dg.tolist(), st.tolist()
+    ([[0.7071, 0.7071], [-1.0, 0.0], [1.0, 0.0]], [False, True, False], [False, False, False])
+    >>> N = np.array([[[0.0, 0]], [[1.0, 0]], [[0.0, 0]]])
+    >>> U, dg, st = compose_directions(goals, C, np.array([[1, 0], [1, 1], [1, 1]], bool),
+    ...                                obstacle_normals=N)
+    >>> U[1].tolist(), dg.tolist(), st.tolist()
+    ([0.0, 0.0], [False, True, False], [False, True, False])
+    """
+    method = _check_method(method)
+    alpha = _check_alpha(alpha)
+    g = np.asarray(goals, dtype=float)
+    if g.ndim != 2 or g.shape[1] != 2:
+        raise ValueError(f"goals: expected shape (n, 2), got {g.shape}")
+    if not np.all(np.isfinite(g)):
+        raise ValueError("goals: vectors must be finite")
+    n = len(g)
+    C = np.asarray(C, dtype=float)
+    if C.size == 0 and C.ndim < 3:
+        C = C.reshape(n, 0, 2)
+    C, mask = _check_stack(C, mask, "C")
+    if len(C) != n:
+        raise ValueError(f"C: expected {n} rows to match goals, got {len(C)}")
+    if obstacle_normals is None:
+        N = np.zeros((n, 0, 2))
+        nmask = np.zeros((n, 0), bool)
+    else:
+        N, nmask = _check_stack(obstacle_normals, obstacle_mask, "obstacle_normals")
+        if len(N) != n:
+            raise ValueError(
+                f"obstacle_normals: expected {n} rows to match goals, got {len(N)}"
+            )
+    Ug, vg = _unit(g[:, None, :], np.ones((n, 1), bool))
+    Uc, vc = _unit(C, mask)
+    U1, v1 = np.concatenate([Ug, Uc], axis=1), np.concatenate([vg, vc], axis=1)
+    goal_ok = _cone(U1, v1).feasible
+    out = np.zeros((n, 2))
+    ok = np.flatnonzero(goal_ok)
+    if ok.size:
+        out[ok] = _directions(U1[ok], v1[ok], alpha, method)
+    drop = np.flatnonzero(~goal_ok)
+    stopped = np.zeros(n, bool)
+    if drop.size:
+        Un, vn = _unit(N[drop], nmask[drop])
+        U2 = np.concatenate([Uc[drop], Un], axis=1)
+        v2 = np.concatenate([vc[drop], vn], axis=1)
+        if method == "paper":
+            u2 = _paper(U2, v2, alpha)
+        else:
+            u2 = _goal_closest(
+                np.concatenate([Ug[drop], U2], axis=1),
+                np.concatenate([vg[drop], v2], axis=1),
+            )
+        bad = np.isnan(u2[:, 0])
+        u2[bad] = 0.0
+        out[drop] = u2 + 0.0
+        stopped[drop] = bad
+    return out, ~goal_ok, stopped
+
+
+def compose_direction(
+    goal,
+    constraints,
+    *,
+    alpha: float = 0.5,
+    method: str = "paper",
+    obstacle_normals=None,
+) -> Composition:
+    """Prioritised feasible direction for one robot (see :func:`compose_directions`).
+
+    Parameters
+    ----------
+    goal : array_like, shape (2,)
+        Goal direction (negative navigation-function gradient).
+    constraints : array_like, shape (P, 2)
+        Active link constraint vectors (``u . c >= 0`` wanted).
+    alpha : float
+    method : {"paper", "goal_closest"}
+    obstacle_normals : array_like, shape (Q, 2), optional
+        Outward normals of the obstacles within the margin; used only once
+        the goal is dropped.
+
+    Returns
+    -------
+    Composition
+        ``u`` (2,) unit or zeros (stop), ``dropped`` among ``("goal",
+        "constraints")``, ``method``.
+
+    Examples
+    --------
+    >>> compose_direction([1.0, 0.0], [[0.0, 1.0]]).u.round(4).tolist()
+    [0.7071, 0.7071]
+    >>> c = compose_direction([1.0, 0.0], [[-1.0, 1.0], [-1.0, -1.0]])
+    >>> c.u.tolist(), c.dropped
+    ([-1.0, 0.0], ('goal',))
+    >>> c = compose_direction([1.0, 0.0], [[-1.0, 1.0], [-1.0, -1.0]],
+    ...                       obstacle_normals=[[1.0, 0.0]])
+    >>> c.u.tolist(), c.dropped
+    ([0.0, 0.0], ('goal', 'constraints'))
+    """
+    c = np.asarray(constraints, dtype=float)
+    if c.size == 0:
+        c = c.reshape(0, 2)
+    if c.ndim != 2 or c.shape[1] != 2:
+        raise ValueError(f"constraints: expected shape (P, 2), got {c.shape}")
+    N = None
+    if obstacle_normals is not None:
+        N = np.asarray(obstacle_normals, dtype=float)
+        if N.size == 0:
+            N = N.reshape(0, 2)
+        if N.ndim != 2 or N.shape[1] != 2:
+            raise ValueError(f"obstacle_normals: expected shape (Q, 2), got {N.shape}")
+        N = N[None]
+    g = np.asarray(goal, dtype=float)
+    if g.shape != (2,):
+        raise ValueError(f"goal: expected shape (2,), got {g.shape}")
+    U, dg, st = compose_directions(
+        g[None], c[None], alpha=alpha, method=method, obstacle_normals=N
+    )
+    dropped = ("goal", "constraints") if st[0] else ("goal",) if dg[0] else ()
+    return Composition(U[0], dropped, method)
