@@ -386,8 +386,9 @@ def _convex_check(obs: list[dict]) -> Check:
             ),
         )
     nd = sum(o["kind"] == "disk" for o in obs)
-    parts = [f"{nd} disks"] if nd else []
-    parts += [f"{len(obs) - nd} convex polygons"] if len(obs) > nd else []
+    npoly = len(obs) - nd
+    parts = [f"{nd} disk{'s' if nd != 1 else ''}"] if nd else []
+    parts += [f"{npoly} convex polygon{'s' if npoly != 1 else ''}"] if npoly else []
     return Check("convex_obstacles", "pass", ", ".join(parts) or "no obstacles")
 
 

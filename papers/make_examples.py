@@ -1,4 +1,5 @@
-"""Generate the bundled scenarios ``examples/fig7.{json,toml}`` and ``fig8.json``.
+"""Generate the bundled scenarios ``examples/fig7.{json,toml}``, ``fig8.json``,
+``fig2_infeasible.json`` and ``split.json``.
 
 In the spirit of Figs. 7 and 8 of the paper: a disk workspace with disk
 obstacles (a sphere world), a group of robots on the left that must reach a
@@ -140,6 +141,30 @@ def fig8() -> Scenario:
     )  # fmt: skip
 
 
+def fig2_infeasible() -> Scenario:
+    """Fig. 2: a triangle of links around an obstacle at the start, beside it
+    at the goal.  Every link holds at both ends, but the cycle's loop changes
+    homotopy class: no motion keeps all three links (verdict infeasible)."""
+    world = SphereWorld(
+        Disk([0.0, 0.0], 10.0), [Disk([0.0, 0.0], 1.2), Disk([0.5, 6.0], 1.0)]
+    )
+    ang = np.deg2rad([90.0, 210.0, 330.0])
+    tri = 2.6 * np.column_stack([np.cos(ang), np.sin(ang)])
+    starts, goals = np.round(tri, 3), np.round(tri + [6.0, -1.0], 3)
+    links = [(0, 1), (1, 2), (0, 2)]
+    return Scenario(world, starts, goals, links, 5.0, Control(k=6.0))
+
+
+def split() -> Scenario:
+    """A link whose start segment crosses the stable manifold behind an
+    obstacle: each robot's descent passes the obstacle on its own side
+    (hypothesis 1 of the conjecture fails; verdict open)."""
+    world = SphereWorld(Disk([0.0, 0.0], 10.0), [Disk([0.0, 0.0], 1.5)])
+    starts = [[-6.0, 1.0], [-6.0, -1.0]]
+    goals = [[6.0, 0.6], [6.0, -0.6]]
+    return Scenario(world, starts, goals, [(0, 1)], 3.0, Control(k=4.0))
+
+
 def _toml_value(x) -> str:
     if isinstance(x, dict):
         return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in x.items()) + " }"
@@ -181,6 +206,8 @@ def main() -> int:
     save_scenario(s7, EXAMPLES / "fig7.json")
     save_scenario(s8, EXAMPLES / "fig8.json")
     (EXAMPLES / "fig7.toml").write_text(to_toml(s7), encoding="utf-8")
+    save_scenario(fig2_infeasible(), EXAMPLES / "fig2_infeasible.json")
+    save_scenario(split(), EXAMPLES / "split.json")
     print(f"fig7: {s7!r}\nfig8: {s8!r}")
     return 0
 
