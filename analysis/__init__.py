@@ -2,6 +2,7 @@
 
 from .control import *  # noqa: F403
 from .direction import *  # noqa: F403
+from .potentials import *  # noqa: F403
 from .report import *  # noqa: F403
 from .scenario import *  # noqa: F403
 from .summary import *  # noqa: F403
