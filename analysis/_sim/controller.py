@@ -1,0 +1,303 @@
+"""The control law, one tick at a time: :class:`Controller`.
+
+Per tick and robot ``i`` (Sects. IV-V of the paper):
+
+* goal vector: the unit navigation-function direction (``-grad phi_i``);
+* constraints: for each incident link of G* whose range or line-of-sight
+  constraint is active, its constraint vector (margin mode:
+  :func:`analysis.range_constraint` / :func:`analysis.los_constraint`;
+  paper mode: the negative potential gradients, which only wake after a
+  violation; the LOS potential uses the occlusion line remembered from the
+  last tick at which line of sight held);
+* composition: :func:`analysis.compose_directions` (cooperative, eqs.
+  V.3/V.4), or the exact 2-D LP of eq. V.5 (one-sided);
+* speed: ``min(max_speed, max_speed * d / (2 goal_tolerance), d / dt)``
+  with ``d`` the distance to the goal: full speed far from the goal, a linear
+  ramp inside ``2 goal_tolerance``, and never past the goal in one tick;
+  zero once within ``goal_tolerance`` (the robot has reached its goal).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from topo import ScenarioError, SphereWorld, line_of_sight
+
+from .certify import StepCheck, certify_step
+from .geometry import link_clearance
+from .goals import GoalField
+
+__all__ = ["Controller", "MODES", "COUPLINGS"]
+
+MODES = ("margin", "paper")
+COUPLINGS = ("cooperative", "one_sided")
+_METHODS = ("paper", "goal_closest")
+
+
+def _choice(value, name: str, choices) -> str:
+    if value not in choices:
+        raise ValueError(
+            f"unknown {name} {value!r} (expected one of {', '.join(choices)})"
+        )
+    return value
+
+
+def sphere_world_of(scenario) -> SphereWorld:
+    """The scenario's world as a SphereWorld, or the one-line refusal."""
+    w = scenario.world
+    if not isinstance(w, SphereWorld):
+        k = int(w.polygon_index[0])
+        raise ScenarioError(
+            f"world.obstacles[{k}]",
+            "polygon obstacle: simulation needs a sphere world",
+        )
+    return w
+
+
+class Controller:
+    """The control law of a scenario, step by step (stateful).
+
+    Parameters
+    ----------
+    scenario : analysis.Scenario
+        Sphere world only.
+    mode, method, coupling : str, optional
+        Override ``scenario.control`` (None: take it from there).
+
+    Attributes (after :meth:`step`)
+    -------------------------------
+    goal_directions : ndarray (n, 2)
+        Unit navigation-function directions.
+    active : ndarray of bool (L, 2)
+        Per link: range constraint active, line-of-sight constraint active.
+    dropped_goal, stopped : ndarray of bool (n,)
+        No admissible direction with the goal (it was dropped) / none at all.
+    at_goal : ndarray of bool (n,)
+        Within ``goal_tolerance`` of the goal (velocity 0).
+    velocities : ndarray (n, 2)
+        The last velocities returned.
+
+    Raises
+    ------
+    topo.ScenarioError
+        ``world.obstacles[i]: polygon obstacle: simulation needs a sphere world``.
+
+    Examples
+    --------
+    >>> from analysis import Scenario
+    >>> from topo import Disk, SphereWorld
+    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([0, 3], 1)])
+    >>> s = Scenario(w, [[-5, 0], [-3, 0]], [[5, 0], [7, 0]], [(0, 1)], 3.0)
+    >>> c = Controller(s)
+    >>> v = c.step(s.starts, 0.01)
+    >>> v.shape, bool(np.all(np.hypot(*v.T) <= 1.0 + 1e-12)), c.active.tolist()
+    ((2, 2), True, [[False, False]])
+    """
+
+    def __init__(self, scenario, mode=None, method=None, coupling=None) -> None:
+        ctl = scenario.control
+        self.scenario = scenario
+        self.world = sphere_world_of(scenario)
+        self.mode = _choice(ctl.mode if mode is None else mode, "mode", MODES)
+        self.method = _choice(
+            ctl.method if method is None else method, "method", _METHODS
+        )
+        self.coupling = _choice(
+            ctl.coupling if coupling is None else coupling, "coupling", COUPLINGS
+        )
+        self.control = ctl
+        self.rho_max = float(scenario.rho_max)
+        self.goals = np.array(scenario.goals, dtype=float)
+        self.links = scenario.link_array
+        self.n = len(self.goals)
+        self.field = GoalField(self.world, self.goals, scenario.robot_k)
+        self._incidence()
+        self.reset()
+
+    # ------------------------------------------------------------ set-up
+    def _incidence(self) -> None:
+        """Slots of each link in its robots' constraint rows (vectorized)."""
+        L, n = len(self.links), self.n
+        ends = self.links.T.reshape(-1)  # robot of (link, end): i's then j's
+        order = np.argsort(ends, kind="stable")
+        deg = np.bincount(ends, minlength=n)
+        start = np.concatenate([[0], np.cumsum(deg)[:-1]])
+        slot = np.empty(2 * L, dtype=int)
+        slot[order] = np.arange(2 * L) - start[ends[order]]
+        self.slot_i, self.slot_j = slot[:L], slot[L:]
+        self.max_degree = int(deg.max(initial=0))
+
+    def reset(self) -> None:
+        """Forget everything from earlier ticks."""
+        L, n = len(self.links), self.n
+        p = np.array(self.scenario.starts, float)
+        self._ol_point = p[self.links[:, 0]].copy() if L else np.zeros((0, 2))
+        self._ol_dir = (
+            (p[self.links[:, 1]] - p[self.links[:, 0]]) if L else np.zeros((0, 2))
+        )
+        self.velocities = np.zeros((n, 2))
+        self.goal_directions = np.zeros((n, 2))
+        self.active = np.zeros((L, 2), bool)
+        self.dropped_goal = np.zeros(n, bool)
+        self.stopped = np.zeros(n, bool)
+        self.at_goal = np.zeros(n, bool)
+        self.ticks = 0
+
+    # ------------------------------------------------------------- pieces
+    def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
+        """Speed bound of each robot (see the module docstring), (n,)."""
+        c = self.control
+        d = np.hypot(*(positions - self.goals).T)
+        s = np.minimum(
+            c.max_speed, np.minimum(c.max_speed * d / (2 * c.goal_tolerance), d / dt)
+        )
+        return np.where(d <= c.goal_tolerance, 0.0, s)
+
+    def _constraint_vectors(self, P: np.ndarray):
+        """(active (L, 2), Vi (L, 2, 2), Vj (L, 2, 2)): range then LOS."""
+        from .. import potentials as pot
+
+        L = len(self.links)
+        qi, qj = P[self.links[:, 0]], P[self.links[:, 1]]
+        if self.mode == "margin":
+            ar, ri, rj = pot.range_constraint(
+                qi, qj, self.rho_max, self.control.range_margin
+            )
+            al, li, lj, _ = pot.los_constraint(
+                self.world, qi, qj, self.control.los_margin
+            )
+        else:
+            has_los = np.atleast_1d(line_of_sight(self.world, qi, qj))
+            self._ol_point = np.where(has_los[:, None], qi, self._ol_point)
+            self._ol_dir = np.where(has_los[:, None], qj - qi, self._ol_dir)
+            ol = pot.OcclusionLine(self._ol_point, self._ol_dir)
+            gi, gj = pot.range_gradients(qi, qj, self.rho_max)
+            hi, hj = pot.los_gradients(qi, qj, ol, has_los)
+            ri, rj, li, lj = (
+                -np.asarray(gi),
+                -np.asarray(gj),
+                -np.asarray(hi),
+                -np.asarray(hj),
+            )
+            ar = np.any(ri != 0, axis=-1) | np.any(rj != 0, axis=-1)
+            al = np.any(li != 0, axis=-1) | np.any(lj != 0, axis=-1)
+        active = np.stack(
+            [np.asarray(ar, bool).reshape(L), np.asarray(al, bool).reshape(L)], axis=1
+        )
+        Vi = np.stack([np.reshape(ri, (L, 2)), np.reshape(li, (L, 2))], axis=1)
+        Vj = np.stack([np.reshape(rj, (L, 2)), np.reshape(lj, (L, 2))], axis=1)
+        return active, Vi, Vj
+
+    def _obstacle_normals(self, P: np.ndarray):
+        """Outward normals (n, M+1, 2) of the obstacles (and workspace) near
+        each robot, with their mask: within ``max(los_margin, max_speed dt)``."""
+        w = self.world
+        c = self.control
+        margin = max(c.los_margin, c.max_speed * self._dt)
+        dx = P[:, None, :] - w.centers[None]
+        dist = np.hypot(dx[..., 0], dx[..., 1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            N = dx / dist[..., None]
+            e = w.boundary.center - P
+            de = np.hypot(e[:, 0], e[:, 1])
+            Ne = e / np.where(de > 0, de, 1.0)[:, None]
+        gap = dist - w.radii[None]
+        ws_gap = w.boundary.radius - de
+        N = np.concatenate([N, Ne[:, None]], axis=1)
+        mask = np.concatenate([gap <= margin, (ws_gap <= margin)[:, None]], axis=1)
+        return np.nan_to_num(N), mask
+
+    # --------------------------------------------------------------- step
+    def step(self, positions, dt: float) -> np.ndarray:
+        """Velocities (n, 2) of one tick of length ``dt`` at ``positions``.
+
+        Keeps the occlusion lines (paper mode) and the velocities; the tick's
+        active constraints and drops are left in the attributes.
+
+        Examples
+        --------
+        >>> from analysis import Scenario
+        >>> from topo import Disk, SphereWorld
+        >>> w = SphereWorld(Disk([0, 0], 10))
+        >>> s = Scenario(w, [[0, 0]], [[1, 0]], [], 3.0)
+        >>> Controller(s).step([[0, 0]], 0.1).round(6).tolist()
+        [[1.0, 0.0]]
+        """
+        P = np.asarray(positions, dtype=float).reshape(self.n, 2)
+        self._dt = float(dt)
+        n, L = self.n, len(self.links)
+        G = self.field.direction(P)
+        G = np.nan_to_num(G)
+        speed = self.speeds(P, dt)
+        self.at_goal = speed == 0
+        active, Vi, Vj = self._constraint_vectors(P)
+        N, nmask = self._obstacle_normals(P)
+        if self.coupling == "cooperative":
+            D = 2 * self.max_degree
+            C = np.zeros((n, D, 2))
+            M = np.zeros((n, D), bool)
+            if L:
+                i, j = self.links[:, 0], self.links[:, 1]
+                for k in (0, 1):  # range, LOS
+                    C[i, 2 * self.slot_i + k] = Vi[:, k]
+                    C[j, 2 * self.slot_j + k] = Vj[:, k]
+                    M[i, 2 * self.slot_i + k] = active[:, k]
+                    M[j, 2 * self.slot_j + k] = active[:, k]
+            from ..direction import compose_directions
+
+            U, dropped, stopped = compose_directions(
+                G,
+                C,
+                M,
+                alpha=self.control.alpha,
+                method=self.method,
+                obstacle_normals=N,
+                obstacle_mask=nmask,
+            )
+        else:
+            from .lp import one_sided
+
+            # the LP's velocity as it is: rescaling could break a half-plane
+            V, dropped, stopped = one_sided(
+                G, speed, self.links, active, Vi, Vj, N, nmask
+            )
+        if self.coupling == "cooperative":
+            nrm = np.hypot(U[:, 0], U[:, 1])
+            U = np.where(
+                nrm[:, None] > 0, U / np.where(nrm > 0, nrm, 1.0)[:, None], 0.0
+            )
+            V = U * speed[:, None]
+        self.goal_directions = G
+        self.active = active
+        self.dropped_goal = dropped & ~self.at_goal
+        self.stopped = stopped & ~self.at_goal
+        self.velocities = V
+        self.ticks += 1
+        return V.copy()
+
+    # ------------------------------------------------------------ certify
+    def certify(self, p0, p1) -> StepCheck:
+        """Exact link and obstacle events of a proposed linear step p0 -> p1.
+
+        See :func:`analysis._sim.certify.certify_step`: per link the first
+        failure time in [0, 1] (NaN: holds), per robot the first time its
+        path touches a boundary.
+
+        Examples
+        --------
+        >>> from analysis import Scenario
+        >>> from topo import Disk, SphereWorld
+        >>> w = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
+        >>> s = Scenario(w, [[-3, 2], [3, 2]], [[-3, -2], [3, -2]], [(0, 1)], 8.0)
+        >>> c = Controller(s).certify(s.starts, s.starts - [0, 2])
+        >>> c.link_t.round(6).tolist()
+        [0.5]
+        """
+        p0 = np.asarray(p0, float).reshape(self.n, 2)
+        p1 = np.asarray(p1, float).reshape(self.n, 2)
+        return certify_step(self.world, self.links, self.rho_max, p0, p1)
+
+    def link_clearance(self, positions) -> np.ndarray:
+        """Signed clearance of every link segment at ``positions``, (L,)."""
+        P = np.asarray(positions, float)
+        return link_clearance(self.world, P[self.links[:, 0]], P[self.links[:, 1]])

@@ -1,0 +1,473 @@
+"""The simulation loop: certified steps, events and the outcome of a run."""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from topo import PathError, SwarmlinkError, line_of_sight, same_side_links
+
+from .certify import shorten_step
+from .controller import Controller
+from .result import Event, SimulationResult
+
+__all__ = ["LinksBrokenAtStart", "run"]
+
+
+class LinksBrokenAtStart(SwarmlinkError):
+    """A link of G* does not hold at the start, so it cannot be kept.
+
+    ``link`` is the ``(i, j)`` pair and ``reason`` says why (range, line of
+    sight); the CLI reports it on one line with exit status 3.
+    """
+
+    def __init__(self, link: tuple[int, int], reason: str) -> None:
+        self.link = link
+        self.reason = reason
+        super().__init__(
+            f"link ({link[0]}, {link[1]}) does not hold at the start: {reason}"
+        )
+
+
+def _link_state(ctl: Controller, P: np.ndarray):
+    """Lengths, signed clearances and whether each link holds, at P."""
+    links = ctl.links
+    a, b = P[links[:, 0]], P[links[:, 1]]
+    dist = np.hypot(*(b - a).T) if len(links) else np.zeros(0)
+    clear = ctl.link_clearance(P) if len(links) else np.zeros(0)
+    holds = dist <= ctl.rho_max
+    if len(links):
+        holds &= np.atleast_1d(line_of_sight(ctl.world, a, b))
+    return dist, clear, holds
+
+
+def _check_start(ctl: Controller, P: np.ndarray) -> None:
+    dist, clear, holds = _link_state(ctl, P)
+    for li in np.flatnonzero(~holds):
+        reasons = []
+        if dist[li] > ctl.rho_max:
+            reasons.append(f"out of range ({dist[li]:.6g} > rho_max {ctl.rho_max:g})")
+        if not (dist[li] > ctl.rho_max) or clear[li] < 0:
+            reasons.append("no line of sight")
+        i, j = (int(x) for x in ctl.links[li])
+        raise LinksBrokenAtStart((i, j), ", ".join(reasons))
+
+
+def _min_robot_distance(traj: np.ndarray) -> float:
+    T, n = traj.shape[:2]
+    if n < 2:
+        return math.inf
+    if n <= 64:
+        best = math.inf
+        iu = np.triu_indices(n, 1)
+        for s in range(0, T, 2048):
+            x = traj[s : s + 2048]
+            d = x[:, :, None, :] - x[:, None, :, :]
+            best = min(
+                best, float(np.hypot(d[..., 0], d[..., 1])[:, iu[0], iu[1]].min())
+            )
+        return best
+    return float(min(cKDTree(x).query(x, k=2)[0][:, 1].min() for x in traj))
+
+
+def _same_side(ctl: Controller, traj: np.ndarray):
+    links = [tuple(int(x) for x in e) for e in ctl.links]
+    out: list[bool | None] = [None] * len(links)
+    reasons: list[str | None] = [None] * len(links)
+    if not links:
+        return out, reasons
+    good = []
+    for name, q in (("start", traj[0]), ("end", traj[-1])):
+        ok = np.atleast_1d(
+            line_of_sight(ctl.world, q[ctl.links[:, 0]], q[ctl.links[:, 1]])
+        )
+        for li in np.flatnonzero(~ok):
+            if reasons[li] is None:
+                reasons[li] = f"link segment not in free space at the {name}"
+    good = [li for li in range(len(links)) if reasons[li] is None]
+    if good:
+        try:
+            ss = same_side_links(
+                ctl.world, traj, [links[li] for li in good], check=False
+            )
+        except PathError as exc:  # pragma: no cover - trajectories are certified
+            for li in good:
+                reasons[li] = str(exc)
+        else:
+            for li, v in zip(good, ss.tolist(), strict=True):
+                out[li] = bool(v)
+    return out, reasons
+
+
+class _Progress:
+    def __init__(self, enabled: bool, total: float) -> None:
+        self.bar = None
+        if enabled and sys.stderr.isatty():
+            try:
+                from tqdm import tqdm
+            except ImportError:  # pragma: no cover
+                return
+            self.bar = tqdm(
+                total=total,
+                unit="s",
+                file=sys.stderr,
+                leave=False,
+                mininterval=0.5,
+                delay=1.0,
+            )
+        self.shown = 0.0
+
+    def update(self, t: float) -> None:
+        if self.bar is not None and t - self.shown >= 0.5:
+            self.bar.update(t - self.shown)
+            self.shown = t
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run(
+    scenario,
+    *,
+    mode: str | None = None,
+    method: str | None = None,
+    coupling: str | None = None,
+    dt: float | None = None,
+    max_time: float | None = None,
+    tol: float | None = None,
+    progress: bool = False,
+    use_filter: bool = True,
+    max_steps: int | None = None,
+) -> SimulationResult:
+    """Simulate ``scenario``; see :func:`analysis.simulate`."""
+    ctl = Controller(scenario, mode=mode, method=method, coupling=coupling)
+    c = scenario.control
+    dt = float(c.dt if dt is None else dt)
+    max_time = float(c.max_time if max_time is None else max_time)
+    tol = float(c.goal_tolerance if tol is None else tol)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be positive and finite, got {dt}")
+    if not (math.isfinite(max_time) and max_time > 0):
+        raise ValueError(f"max_time must be positive and finite, got {max_time}")
+    if not (math.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be positive and finite, got {tol}")
+    if tol != c.goal_tolerance:
+        ctl.control = type(c)(**{**_fields(c), "goal_tolerance": tol})
+    world, links, rho = ctl.world, ctl.links, ctl.rho_max
+    n, L = ctl.n, len(links)
+    goals = ctl.goals
+    margin_mode = ctl.mode == "margin"
+
+    P = np.array(scenario.starts, dtype=float)
+    _check_start(ctl, P)
+    events: list[Event] = []
+    traj = [P.copy()]
+    times = [0.0]
+    dist, clear, holds = _link_state(ctl, P)
+    min_range = rho - dist
+    min_los = clear.copy()
+    active_counts = np.zeros(L, np.int64)
+    infeasible_counts = np.zeros(L, np.int64)
+    infeasible_robot = np.zeros(n, np.int64)
+    shortened = 0
+    prev_infeasible = np.zeros(n, bool)
+    prev_collide = np.zeros(n, bool)
+    # paper mode: link violation episodes
+    lost_at = np.full(L, np.nan)
+    lost_detail: list[dict | None] = [None] * L
+    violation_time = np.zeros(L)
+    max_excess = np.zeros(L)
+    max_depth = np.zeros(L)
+    episodes = np.zeros(L, np.int64)
+
+    d_goal = np.hypot(*(P - goals).T)
+    reached = d_goal <= tol
+    for i in np.flatnonzero(reached):
+        events.append(
+            Event(0.0, "goal_reached", (int(i),), None, {"distance": float(d_goal[i])})
+        )
+    runmin = [float(d_goal.sum())]
+    window = max(1, int(round(c.stall_window / dt)))
+    n_steps = int(math.ceil(max_time / dt - 1e-9))
+    if max_steps is not None:
+        n_steps = min(n_steps, int(max_steps))
+    outcome = "timeout"
+    bar = _Progress(progress, max_time)
+    k = 0
+    try:
+        while True:
+            t = k * dt
+            if np.all(reached):
+                outcome = "success"
+                break
+            if k >= n_steps:
+                outcome = "timeout"
+                events.append(Event(t, "timeout", (), None, {"max_time": max_time}))
+                break
+            V = ctl.step(P, dt)
+            V[reached] = 0.0
+            infeasible = (ctl.dropped_goal | ctl.stopped) & ~reached
+            infeasible_robot += infeasible
+            act_link = ctl.active[:, 0] | ctl.active[:, 1]
+            active_counts += act_link
+            if L and np.any(infeasible):
+                inf_link = (
+                    infeasible[links[:, 0]] | infeasible[links[:, 1]]
+                ) & act_link
+                infeasible_counts += inf_link
+            for i in np.flatnonzero(infeasible & ~prev_infeasible):
+                dropped = ["goal", "constraints"] if ctl.stopped[i] else ["goal"]
+                inc = (
+                    np.flatnonzero(((links[:, 0] == i) | (links[:, 1] == i)) & act_link)
+                    if L
+                    else []
+                )
+                events.append(
+                    Event(
+                        t,
+                        "infeasible_direction",
+                        (int(i),),
+                        None,
+                        {
+                            "dropped": dropped,
+                            "links": [[int(a), int(b)] for a, b in links[inc]],
+                        },
+                    )
+                )
+            prev_infeasible = infeasible
+            proposal = P + dt * V
+            robot_clear = np.asarray(world.clearance(P), float)
+            P1, scale, first = shorten_step(
+                world,
+                links,
+                rho,
+                P,
+                proposal,
+                protect_links=margin_mode,
+                use_filter=use_filter,
+                dist0=dist,
+                clear0=clear,
+                robot_clear0=robot_clear,
+            )
+            if np.any(scale < 1):
+                shortened += 1
+            collide = ~np.isnan(first.robot_t)
+            for i in np.flatnonzero(collide & ~prev_collide):
+                ob = int(first.robot_obstacle[i])
+                events.append(
+                    Event(
+                        t + float(first.robot_t[i]) * dt,
+                        "collision",
+                        (int(i),),
+                        None,
+                        {
+                            "obstacle": "workspace" if ob == -1 else ob,
+                            "shortened_to": float(scale[i]),
+                        },
+                    )
+                )
+            prev_collide = collide
+            moved = np.any(P1 != P, axis=1)
+            if not np.any(moved & ~reached):
+                outcome = "blocked"
+                why = {
+                    "stopped": [int(i) for i in np.flatnonzero(ctl.stopped & ~reached)],
+                    "shortened_to_zero": [
+                        int(i)
+                        for i in np.flatnonzero((scale == 0) & np.any(V != 0, axis=1))
+                    ],
+                    "zero_direction": [
+                        int(i)
+                        for i in np.flatnonzero(
+                            ~reached & np.all(V == 0, axis=1) & ~ctl.stopped
+                        )
+                    ],
+                }
+                events.append(
+                    Event(
+                        t,
+                        "blocked",
+                        tuple(int(i) for i in np.flatnonzero(~reached)),
+                        None,
+                        why,
+                    )
+                )
+                break
+            if not margin_mode and L:
+                # exact failures inside the step of links that held at its start
+                check = ctl.certify(P, P1) if np.any(scale < 1) else first
+                newly = holds & ~np.isnan(check.link_t)
+            P = P1
+            k += 1
+            t1 = k * dt
+            dist, clear, holds1 = _link_state(ctl, P)
+            np.minimum(min_range, rho - dist, out=min_range)
+            np.minimum(min_los, clear, out=min_los)
+            if not margin_mode and L:
+                for li in np.flatnonzero(newly):
+                    tl = t + float(check.link_t[li]) * dt
+                    reason = []
+                    if dist[li] > rho:
+                        reason.append("range")
+                    if not holds1[li] and dist[li] <= rho:
+                        reason.append("line of sight")
+                    det = {
+                        "reason": ", ".join(reason)
+                        or "transient (held again by the tick)",
+                        "depth": 0.0,
+                    }
+                    lost_at[li] = tl
+                    lost_detail[li] = det
+                    episodes[li] += 1
+                    events.append(
+                        Event(
+                            tl,
+                            "link_lost",
+                            tuple(int(x) for x in links[li]),
+                            tuple(int(x) for x in links[li]),
+                            det,
+                        )
+                    )
+                viol = ~np.isnan(lost_at)
+                if np.any(viol):
+                    exc = np.maximum(dist - rho, 0.0)
+                    dep = np.maximum(-clear, 0.0)
+                    max_excess = np.where(viol, np.maximum(max_excess, exc), max_excess)
+                    max_depth = np.where(viol, np.maximum(max_depth, dep), max_depth)
+                    for li in np.flatnonzero(viol):
+                        lost_detail[li]["depth"] = float(
+                            max(lost_detail[li]["depth"], exc[li], dep[li])
+                        )
+                    back = viol & holds1
+                    for li in np.flatnonzero(back):
+                        violation_time[li] += t1 - lost_at[li]
+                        lost_detail[li]["duration"] = t1 - lost_at[li]
+                        events.append(
+                            Event(
+                                t1,
+                                "link_restored",
+                                tuple(int(x) for x in links[li]),
+                                tuple(int(x) for x in links[li]),
+                                {},
+                            )
+                        )
+                        lost_at[li] = np.nan
+                        lost_detail[li] = None
+            holds = holds1
+            traj.append(P.copy())
+            times.append(t1)
+            d_goal = np.hypot(*(P - goals).T)
+            now = (d_goal <= tol) & ~reached
+            for i in np.flatnonzero(now):
+                events.append(
+                    Event(
+                        t1,
+                        "goal_reached",
+                        (int(i),),
+                        None,
+                        {"distance": float(d_goal[i])},
+                    )
+                )
+            reached |= now
+            runmin.append(min(runmin[-1], float(d_goal.sum())))
+            if (
+                k >= window
+                and not np.all(reached)
+                and runmin[k - window] - runmin[k] < tol
+            ):
+                outcome = "stalled"
+                events.append(
+                    Event(
+                        t1,
+                        "stalled",
+                        tuple(int(i) for i in np.flatnonzero(~reached)),
+                        None,
+                        {
+                            "window": c.stall_window,
+                            "progress": runmin[k - window] - runmin[k],
+                        },
+                    )
+                )
+                break
+            bar.update(t1)
+    finally:
+        bar.close()
+
+    t_end = times[-1]
+    for li in np.flatnonzero(~np.isnan(lost_at)):
+        violation_time[li] += t_end - lost_at[li]
+        lost_detail[li]["duration"] = t_end - lost_at[li]
+    ever_lost = episodes > 0
+    summary = None
+    if np.any(ever_lost):
+        outcome = "link_lost"
+        deep = np.maximum(max_excess, max_depth)
+        w = int(np.argmax(np.where(ever_lost, deep, -np.inf)))
+        summary = {
+            "links_lost": [[int(a), int(b)] for a, b in links[ever_lost]],
+            "deepest_violation": {
+                "link": [int(x) for x in links[w]],
+                "depth": float(deep[w]),
+                "kind": "range" if max_excess[w] >= max_depth[w] else "line of sight",
+            },
+            "time_in_violation": float(violation_time.sum()),
+            "all_restored": bool(np.all(np.isnan(lost_at))),
+            "per_link": [
+                {
+                    "link": [int(x) for x in links[li]],
+                    "episodes": int(episodes[li]),
+                    "time_in_violation": float(violation_time[li]),
+                    "max_range_excess": float(max_excess[li]),
+                    "max_los_depth": float(max_depth[li]),
+                    "restored": bool(np.isnan(lost_at[li])),
+                }
+                for li in np.flatnonzero(ever_lost)
+            ],
+        }
+    T = np.array(times)
+    X = np.stack(traj)
+    ss, reasons = _same_side(ctl, X)
+    options: dict[str, Any] = {
+        "mode": ctl.mode,
+        "method": ctl.method,
+        "coupling": ctl.coupling,
+        "dt": dt,
+        "max_time": max_time,
+        "goal_tolerance": tol,
+        "stall_window": c.stall_window,
+        "alpha": c.alpha,
+        "range_margin": c.range_margin,
+        "los_margin": c.los_margin,
+        "max_speed": c.max_speed,
+        "rho_max": rho,
+    }
+    return SimulationResult(
+        times=T,
+        positions=X,
+        events=sorted(events, key=lambda e: e.time),
+        outcome=outcome,
+        reached=np.hypot(*(P - goals).T) <= tol,
+        links=[tuple(int(x) for x in e) for e in links],
+        min_range_margin=min_range,
+        min_los_margin=min_los,
+        active_counts=active_counts,
+        infeasible_counts=infeasible_counts,
+        infeasible_per_robot=infeasible_robot,
+        shortened_steps=shortened,
+        same_side=ss,
+        same_side_reasons=reasons,
+        min_robot_distance=_min_robot_distance(X),
+        options=options,
+        link_lost_summary=summary,
+    )
+
+
+def _fields(c) -> dict[str, Any]:
+    from dataclasses import fields
+
+    return {f.name: getattr(c, f.name) for f in fields(c)}
