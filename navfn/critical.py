@@ -77,6 +77,27 @@ class CriticalPoint:
             f"obstacle={self.obstacle}, is_goal={self.is_goal})"
         )
 
+    def to_dict(self) -> dict:
+        """JSON-ready form (the one serializer of a critical point).
+
+        Keys ``position``, ``kind``, ``eigenvalues``, ``obstacle`` (int or
+        None) and ``is_goal``.
+
+        Examples
+        --------
+        >>> c = CriticalPoint(np.array([1.0, 2.0]), "saddle", np.array([-1.0, 2.0]), 0)
+        >>> c.to_dict()  # doctest: +NORMALIZE_WHITESPACE
+        {'position': [1.0, 2.0], 'kind': 'saddle', 'eigenvalues': [-1.0, 2.0],
+         'obstacle': 0, 'is_goal': False}
+        """
+        return {
+            "position": np.asarray(self.position, dtype=float).tolist(),
+            "kind": self.kind,
+            "eigenvalues": np.asarray(self.eigenvalues, dtype=float).tolist(),
+            "obstacle": None if self.obstacle is None else int(self.obstacle),
+            "is_goal": bool(self.is_goal),
+        }
+
 
 @dataclass(frozen=True)
 class CriticalPointSearch:
@@ -109,6 +130,33 @@ class CriticalPointSearch:
     def index_sum(self) -> int:
         """``#min - #saddle + #max`` (Poincare-Hopf: ``1 - M``)."""
         return poincare_hopf_sum(self.points)
+
+    @property
+    def index(self) -> int:
+        """The same as :attr:`index_sum` (the name :class:`ValidityResult` uses)."""
+        return self.index_sum
+
+    def to_dict(self) -> dict:
+        """JSON-ready form: the points (:meth:`CriticalPoint.to_dict`) and the record.
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
+        >>> d = find_critical_points(NavigationFunction(w, [-5, 0], k=4)).to_dict()
+        >>> d["certified"], d["index_sum"], [p["kind"] for p in d["points"]]
+        (True, 0, ['minimum', 'saddle'])
+        """
+        return {
+            "points": [p.to_dict() for p in self.points],
+            "certified": bool(self.certified),
+            "index_sum": int(self.index_sum),
+            "n_cells": int(self.n_cells),
+            "n_excluded": int(self.n_excluded),
+            "n_analytic": int(self.n_analytic),
+            "n_root_cells": int(self.n_root_cells),
+            "unresolved": np.asarray(self.unresolved, dtype=float).tolist(),
+        }
 
 
 def poincare_hopf_sum(points: list[CriticalPoint]) -> int:

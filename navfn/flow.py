@@ -15,7 +15,9 @@ traces stable manifolds with the same tracer (ascent instead of descent).
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,8 +25,9 @@ from topo.errors import PathError
 
 from ._flowfields import _Fields, _polish
 from ._integrate import solve_batch
+from .function import NavigationFunctions
 
-__all__ = ["flow_path", "flow_paths"]
+__all__ = ["FlowStatus", "FlowResult", "trace_flows", "flow_path", "flow_paths"]
 
 #: Integrator tolerances (rtol, atol / scale) per unit of the user tolerance.
 _TOL_FACTOR = 0.01
@@ -39,6 +42,102 @@ END_REASONS = {
     5: "failed",
     6: "saddle",
 }
+
+
+class FlowStatus(enum.Enum):
+    """How a traced gradient curve ended (the values of :data:`END_REASONS`).
+
+    Descent curves (:func:`trace_flows`) end at the ``GOAL``, at a spurious
+    ``MINIMUM`` or at a ``SADDLE`` they run into; ascent curves (the branches
+    of :func:`navfn.trace_separatrices`) at a ``BOUNDARY`` (obstacle or
+    workspace), a ``MAXIMUM`` or a ``SADDLE``.  ``BUDGET``: the arclength or
+    step budget ran out first; ``FAILED``: the integrator could not continue
+    (step size too small or a non-finite field).
+
+    Examples
+    --------
+    >>> FlowStatus("goal") is FlowStatus.GOAL, FlowStatus.GOAL.value
+    (True, 'goal')
+    """
+
+    BOUNDARY = "boundary"
+    GOAL = "goal"
+    MINIMUM = "minimum"
+    MAXIMUM = "maximum"
+    BUDGET = "budget"
+    FAILED = "failed"
+    SADDLE = "saddle"
+
+    @classmethod
+    def from_code(cls, code: int) -> FlowStatus:
+        """The status of an end-reason code (a key of :data:`END_REASONS`).
+
+        Examples
+        --------
+        >>> FlowStatus.from_code(1)
+        <FlowStatus.GOAL: 'goal'>
+        """
+        return cls(END_REASONS[int(code)])
+
+
+_MESSAGES = {
+    FlowStatus.BOUNDARY: "reached a boundary (end point projected onto it)",
+    FlowStatus.GOAL: "reached the goal",
+    FlowStatus.MINIMUM: "fell into a local minimum other than the goal",
+    FlowStatus.MAXIMUM: "ended at a local maximum",
+    FlowStatus.BUDGET: "arclength or step budget exhausted before an end",
+    FlowStatus.FAILED: "integration failed (step size too small or non-finite field)",
+    FlowStatus.SADDLE: "ran into a saddle (the start lies on its stable manifold)",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class FlowResult:
+    """A traced gradient curve and how it ended.
+
+    Attributes
+    ----------
+    path : ndarray, shape (N, 2)
+        The polyline, from the start to the end point (the goal exactly, a
+        Newton-polished critical point, a boundary point, or where the
+        integration stopped).
+    status : FlowStatus
+        Why it ended.
+    message : str
+        The same in words.
+    """
+
+    path: np.ndarray
+    status: FlowStatus
+    message: str
+
+    @property
+    def end(self) -> np.ndarray:
+        """The last point of :attr:`path`."""
+        return self.path[-1]
+
+    def to_dict(self) -> dict:
+        """JSON-ready form: ``{"path": [[x, y], ...], "status", "message"}``.
+
+        Examples
+        --------
+        >>> r = FlowResult(np.zeros((1, 2)), FlowStatus.GOAL, "reached the goal")
+        >>> r.to_dict()
+        {'path': [[0.0, 0.0]], 'status': 'goal', 'message': 'reached the goal'}
+        """
+        return {
+            "path": np.asarray(self.path, dtype=float).tolist(),
+            "status": self.status.value,
+            "message": self.message,
+        }
+
+
+def _results(paths, codes) -> list[FlowResult]:
+    out = []
+    for p, c in zip(paths, codes, strict=True):
+        st = FlowStatus.from_code(c)
+        out.append(FlowResult(p, st, _MESSAGES[st]))
+    return out
 
 
 def _trace(
@@ -176,6 +275,10 @@ def _trace(
 
 def _function_arrays(nf, n: int):
     """(fields, goals (n, 2), ks (n,)) for one function or one per start."""
+    if isinstance(nf, NavigationFunctions):
+        if len(nf) != n:
+            raise ValueError(f"got {len(nf)} functions for {n} starts")
+        return _Fields(nf.world), np.array(nf.goals), np.array(nf.ks)
     if isinstance(nf, Sequence):
         nfs = list(nf)
         if len(nfs) != n:
@@ -192,12 +295,91 @@ def _function_arrays(nf, n: int):
     return _Fields(nf.world), goals, np.full(n, float(nf.k))
 
 
-def flow_paths(nf, starts, tol: float = 1e-8, *, refine: int = 4) -> list[np.ndarray]:
-    """Descent paths of many starts in one batched integration.
+def trace_flows(nfs, starts, tol: float = 1e-8, *, refine: int = 4) -> list[FlowResult]:
+    """Descent curves of many starts, each with how it ended.
+
+    One batched integration of the normalised descent field (see
+    :func:`flow_path` for the end rules).
 
     Parameters
     ----------
-    nf : NavigationFunction or sequence of NavigationFunction
+    nfs : NavigationFunction, sequence of NavigationFunction or NavigationFunctions
+        One function for all starts, or one per start (all in the same world;
+        they may differ in goal and ``k``).
+    starts : array_like, shape (n, 2) or (2,)
+        Start points, strictly in free space.
+    tol : float
+        Integration tolerance (relative to the workspace radius ``R0``).  The
+        goal (or a minimum) counts as reached within ``1e-2 sqrt(tol) R0``,
+        where the rest of the path is straight to ``O(tol R0)``.
+    refine : int
+        Polyline points per integration step.
+
+    Returns
+    -------
+    list of FlowResult
+        One per start.  ``status`` is ``GOAL`` (the path ends with the goal
+        exactly), ``MINIMUM`` (a spurious minimum, Newton-polished),
+        ``SADDLE`` (the start lies on a saddle's stable manifold to about
+        ``tol``, or is a saddle), ``BUDGET`` or ``FAILED``.  A start at its
+        goal gives the one-point path ``[goal]`` with status ``GOAL``.
+
+    Raises
+    ------
+    PathError
+        When a start is not in free space.
+    ValueError
+        When the number of functions and starts differ.
+
+    Examples
+    --------
+    >>> from topo import Disk, SphereWorld
+    >>> from navfn import NavigationFunction
+    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
+    >>> nf = NavigationFunction(w, [-5, 0], k=4)
+    >>> [r.status.value for r in trace_flows(nf, [[6, 0.5], [6, 0]])]
+    ['goal', 'saddle']
+    """
+    pts = np.asarray(starts, dtype=float)
+    if pts.shape == (2,):
+        pts = pts[None, :]
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        if pts.size == 0:
+            pts = pts.reshape(0, 2)
+        else:
+            raise ValueError(f"starts: expected shape (n, 2), got {pts.shape}")
+    n = len(pts)
+    if n == 0:
+        return []
+    fields, goals, ks = _function_arrays(nfs, n)
+    free = fields.world.contains(pts)
+    if not np.all(free):
+        i = int(np.flatnonzero(~free)[0])
+        raise PathError(f"starts[{i}] = {pts[i].tolist()} is not in free space")
+    paths: list = [None] * n
+    codes = np.full(n, 1)
+    at_goal = np.all(pts == goals, axis=1)
+    for i in np.flatnonzero(at_goal):
+        paths[i] = pts[i : i + 1].copy()
+    todo = np.flatnonzero(~at_goal)
+    if todo.size:
+        traced, reason = _trace(
+            fields, pts[todo], goals[todo], ks[todo], False, tol, refine=refine
+        )
+        for i, p in zip(todo, traced, strict=True):
+            paths[i] = p
+        codes[todo] = reason
+    return _results(paths, codes)
+
+
+def flow_paths(nf, starts, tol: float = 1e-8, *, refine: int = 4) -> list[np.ndarray]:
+    """Descent paths of many starts in one batched integration.
+
+    The paths of :func:`trace_flows` (which also says how each ended).
+
+    Parameters
+    ----------
+    nf : NavigationFunction, sequence of NavigationFunction or NavigationFunctions
         One function for all starts, or one per start (all in the same world;
         they may differ in goal and ``k``).
     starts : array_like, shape (n, 2)
@@ -229,26 +411,7 @@ def flow_paths(nf, starts, tol: float = 1e-8, *, refine: int = 4) -> list[np.nda
     [[-5.0, 0.0], [-5.0, 0.0]]
     """
     pts = np.asarray(starts, dtype=float).reshape(-1, 2)
-    n = len(pts)
-    if n == 0:
-        return []
-    fields, goals, ks = _function_arrays(nf, n)
-    free = fields.world.contains(pts)
-    if not np.all(free):
-        i = int(np.flatnonzero(~free)[0])
-        raise PathError(f"starts[{i}] = {pts[i].tolist()} is not in free space")
-    out: list[np.ndarray | None] = [None] * n
-    at_goal = np.all(pts == goals, axis=1)
-    for i in np.flatnonzero(at_goal):
-        out[i] = pts[i : i + 1].copy()
-    todo = np.flatnonzero(~at_goal)
-    if todo.size:
-        paths, _ = _trace(
-            fields, pts[todo], goals[todo], ks[todo], False, tol, refine=refine
-        )
-        for i, p in zip(todo, paths, strict=True):
-            out[i] = p
-    return out  # type: ignore[return-value]
+    return [r.path for r in trace_flows(nf, pts, tol, refine=refine)]
 
 
 def flow_path(nf, q0, tol: float = 1e-8, *, refine: int = 4) -> np.ndarray:

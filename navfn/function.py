@@ -26,13 +26,7 @@ from topo.worlds import SphereWorld, as_points
 
 from . import _kernels as _k
 
-__all__ = ["NavigationFunction"]
-
-# Kernel constants and helpers live in ``_kernels``; the old private names
-# stay importable from here.
-_CHUNK = _k.CHUNK
-_FIX_REL = _k.FIX_REL
-_softplus = _k.softplus
+__all__ = ["NavigationFunction", "NavigationFunctions"]
 
 
 class NavigationFunction:
@@ -130,7 +124,8 @@ class NavigationFunction:
         self.radii = np.array(world.radii, dtype=float)
         self.R0 = float(world.boundary.radius)
         self.c0 = np.array(world.boundary.center, dtype=float)
-        _k.setup(self)  # the centred arrays the kernels read
+        self._geo = _k.geometry(world)
+        _k.setup(self)  # the centred arrays the certificate still reads
 
     def __repr__(self) -> str:
         return (
@@ -145,19 +140,11 @@ class NavigationFunction:
 
     def _log_beta(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(log beta, status)``; status 1 free, 0 on a boundary, -1 outside."""
-        return _k.log_beta(self, q)
-
-    def _grad_log_beta(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Fast ``grad log beta`` (N, 2) and a free-space mask (N,)."""
-        return _k.grad_log_beta(self, q)
+        return _k.log_beta(self._geo, q)
 
     def _derivs(self, q: np.ndarray, hess: bool):
         """Precise ``(log beta, grad log beta, hess log beta | None, free)``."""
-        return _k.derivs(self, q, hess)
-
-    def _psi_parts(self, q: np.ndarray, hess: bool):
-        """psi with its gradient (and Hessian) plus the shared pieces."""
-        return _k.psi_parts(self, q, hess)
+        return _k.derivs(self._geo, q, hess)
 
     @staticmethod
     def _out(arr: np.ndarray, single: bool):
@@ -186,12 +173,7 @@ class NavigationFunction:
         -1.098612
         """
         q, single = self._prep(points)
-        lb, stat = self._log_beta(q)
-        d = q - self._gc
-        with np.errstate(divide="ignore", invalid="ignore"):
-            psi = self.k * np.log(d[:, 0] ** 2 + d[:, 1] ** 2) - lb
-        psi = np.where(stat > 0, psi, np.where(stat == 0, np.inf, np.nan))
-        return self._out(psi, single)
+        return self._out(_k.psi(self._geo, q, self._gc, self.k), single)
 
     def psi_gradient(self, points) -> np.ndarray:
         """Analytic gradient of psi, ``2k (q - q_f)/gamma - grad log beta``.
@@ -215,13 +197,7 @@ class NavigationFunction:
         [4.666667, 0.0]
         """
         q, single = self._prep(points)
-        gb, ok = self._grad_log_beta(q)
-        d = q - self._gc
-        gam = d[:, 0] ** 2 + d[:, 1] ** 2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            g = (2.0 * self.k / gam)[:, None] * d - gb
-        g[~ok] = np.nan
-        return self._out(g, single)
+        return self._out(_k.psi_gradient(self._geo, q, self._gc, self.k), single)
 
     def psi_hessian(self, points) -> np.ndarray:
         """Analytic Hessian of psi, shape (2, 2) or (N, 2, 2).
@@ -237,10 +213,7 @@ class NavigationFunction:
         [[-2.888889, 0.0], [0.0, 4.666667]]
         """
         q, single = self._prep(points)
-        p = self._psi_parts(q, hess=True)
-        h = p["hpsi"]
-        h[~p["ok"]] = np.nan
-        return self._out(h, single)
+        return self._out(_k.psi_hessian(self._geo, q, self._gc, self.k), single)
 
     # ------------------------------------------------------------------ phi
     def log_value(self, points) -> np.ndarray | float:
@@ -259,7 +232,7 @@ class NavigationFunction:
         """
         psi = np.asarray(self.psi(points), dtype=float)
         with np.errstate(invalid="ignore"):
-            out = -_softplus(-psi) / self.k
+            out = -_k.softplus(-psi) / self.k
         return float(out) if out.ndim == 0 else out
 
     def value(self, points) -> np.ndarray | float:
@@ -278,7 +251,7 @@ class NavigationFunction:
 
     def _phi_parts(self, points, hess: bool):
         q, single = self._prep(points)
-        return (q, single, *_k.phi_parts(self, q, hess))
+        return (q, single, *_k.phi_parts(self._geo, q, self._gc, self.k, hess))
 
     def gradient(self, points) -> np.ndarray:
         """Analytic gradient of phi: ``(1 - s)[2 (phi/gamma) d - (phi/k) grad log beta]``.
@@ -315,7 +288,7 @@ class NavigationFunction:
         [[0.5, 0.0], [0.0, 0.5]]
         """
         q, single, p, phi, one_ms, pg, sp_neg = self._phi_parts(points, hess=True)
-        h = _k.phi_hessian(self, p, phi, one_ms, pg, sp_neg)
+        h = _k.phi_hessian(self.k, p, phi, one_ms, pg, sp_neg)
         h[~p["ok"]] = np.nan
         return self._out(h, single)
 
@@ -335,32 +308,244 @@ class NavigationFunction:
         [[-1.0, 0.0], [0.0, 0.0]]
         """
         q, single = self._prep(points)
-        gb, ok = self._grad_log_beta(q)
-        d = q - self._gc
-        gam = d[:, 0] ** 2 + d[:, 1] ** 2
-        v = 2.0 * self.k * d - gam[:, None] * gb
-        nrm = np.hypot(v[:, 0], v[:, 1])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = np.where(nrm[:, None] > 0, -v / nrm[:, None], 0.0)
-        u[~ok] = np.nan
-        return self._out(u, single)
+        return self._out(_k.direction(self._geo, q, self._gc, self.k), single)
 
-    # ---------------------------------------------------------- k selection
+
+class NavigationFunctions:
+    r"""``n`` navigation functions in one sphere world, evaluated row by row.
+
+    Function ``i`` has goal ``goals[i]`` and shape parameter ``ks[i]``; every
+    method takes points (n, 2) and evaluates row ``i`` with function ``i``,
+    in one vectorized call over the (n, M) robot-obstacle pairs (the same
+    kernel as :class:`NavigationFunction`, so each row matches
+    ``F[i].method(points[i])`` to the last bit).  This is what a simulator
+    calls every step for every robot.
+
+    Parameters
+    ----------
+    world : topo.SphereWorld
+        Workspace disk and disk obstacles, shared by all functions.
+    goals : array_like, shape (n, 2)
+        One goal per function, each strictly in free space.
+    ks : float or array_like, shape (n,)
+        One positive, finite ``k`` per function, or one for all.
+
+    Attributes
+    ----------
+    world : topo.SphereWorld
+    goals : ndarray, shape (n, 2)
+        Read-only.
+    ks : ndarray, shape (n,)
+        Read-only.
+
+    Raises
+    ------
+    InvalidWorldError
+        When ``world`` is not a :class:`topo.SphereWorld` (``field="world"``)
+        or a goal is not a finite point of free space (``field="goals[i]"``).
+    ValueError
+        When ``goals`` or ``ks`` has the wrong shape, or a ``k`` is not
+        positive and finite.
+
+    Notes
+    -----
+    The values at the goal, on boundaries and outside free space follow
+    :class:`NavigationFunction` row by row (``psi = -inf`` and NaN
+    derivatives at a row's own goal, ``direction = 0`` there; ``+inf`` psi
+    on a boundary; NaN outside).  ``len(F)`` is ``n`` and ``F[i]`` is the
+    single :class:`NavigationFunction` of row ``i`` (a slice gives a
+    :class:`NavigationFunctions`).
+
+    Examples
+    --------
+    >>> from topo import Disk, SphereWorld
+    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
+    >>> F = NavigationFunctions(w, [[-5, 0], [0, -5]], ks=[3, 4])
+    >>> len(F), F[1].k
+    (2, 4.0)
+    >>> (F.direction([[0, 0], [0, -5]]).round(6) + 0.0).tolist()
+    [[-1.0, 0.0], [0.0, 0.0]]
+    >>> bool(F.psi([[1, 1], [2, 2]])[1] == F[1].psi([2, 2]))
+    True
+    """
+
+    def __init__(self, world: SphereWorld, goals, ks) -> None:
+        if not isinstance(world, SphereWorld):
+            raise InvalidWorldError("world", "NavigationFunctions need a SphereWorld")
+        g = np.array(goals, dtype=float)
+        if g.size == 0:
+            g = g.reshape(0, 2)
+        if g.ndim != 2 or g.shape[1] != 2:
+            raise ValueError(f"goals: expected shape (n, 2), got {g.shape}")
+        n = len(g)
+        bad = ~np.all(np.isfinite(g), axis=1)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise InvalidWorldError(f"goals[{i}]", "not finite")
+        free = world.contains(g) if n else np.zeros(0, bool)
+        if not np.all(free):
+            i = int(np.flatnonzero(~free)[0])
+            raise InvalidWorldError(f"goals[{i}]", "not in free space")
+        k = np.array(ks, dtype=float)
+        if k.ndim == 0:
+            k = np.full(n, float(k))
+        if k.shape != (n,):
+            raise ValueError(f"ks: expected a scalar or shape ({n},), got {k.shape}")
+        if not np.all(np.isfinite(k) & (k > 0)):
+            raise ValueError(f"ks must be positive and finite, got {k.tolist()}")
+        g.setflags(write=False)
+        k.setflags(write=False)
+        self.world = world
+        self.goals = g
+        self.ks = k
+        self._geo = _k.geometry(world)
+        self._gc = g - self._geo.c0
+        self._functions: dict[int, NavigationFunction] = {}
+
     @classmethod
-    def auto(cls, world: SphereWorld, goal, **kwargs) -> NavigationFunction:
-        """The function with the smallest ``k`` valid all the way to the bound.
+    def from_functions(cls, functions) -> NavigationFunctions:
+        """The batch of a sequence of :class:`NavigationFunction` in one world.
 
-        ``k = navfn.auto_k(world, goal, **kwargs)``: the lower end of the last
-        interval of ``navfn.valid_k_intervals(world, goal, 1, k_bound)`` that
-        reaches ``navfn.k_bound(world, goal)``; see :func:`navfn.auto_k`.
+        Parameters
+        ----------
+        functions : sequence of NavigationFunction
+            Non-empty; all with the same (or an equal) world.
+
+        Returns
+        -------
+        NavigationFunctions
+
+        Raises
+        ------
+        ValueError
+            When the sequence is empty or the worlds differ.
 
         Examples
         --------
         >>> from topo import Disk, SphereWorld
         >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
-        >>> NavigationFunction.auto(w, [-5, 0]).k
-        1.0
+        >>> F = NavigationFunctions.from_functions(
+        ...     [NavigationFunction(w, [-5, 0], 2), NavigationFunction(w, [0, 5], 3)]
+        ... )
+        >>> F.ks.tolist()
+        [2.0, 3.0]
         """
-        from .validity import auto_k  # lazy: validity imports this module
+        nfs = list(functions)
+        if not nfs:
+            raise ValueError("functions: need at least one NavigationFunction")
+        w = nfs[0].world
+        if any(f.world is not w and f.world != w for f in nfs):
+            raise ValueError("functions: all functions must share one world")
+        out = cls(w, np.array([f.goal for f in nfs]), np.array([f.k for f in nfs]))
+        out._functions = dict(enumerate(nfs))
+        return out
 
-        return cls(world, goal, auto_k(world, goal, **kwargs))
+    def __len__(self) -> int:
+        return len(self.ks)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return NavigationFunctions(self.world, self.goals[i], self.ks[i])
+        n = len(self)
+        i = int(i)
+        if not -n <= i < n:
+            raise IndexError(f"index {i} out of range for {n} functions")
+        i %= n
+        f = self._functions.get(i)
+        if f is None:
+            f = self._functions[i] = NavigationFunction(
+                self.world, self.goals[i], self.ks[i]
+            )
+        return f
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def __repr__(self) -> str:
+        return f"NavigationFunctions(n={len(self)}, M={self._geo.m})"
+
+    def _prep(self, points) -> np.ndarray:
+        q = np.asarray(points, dtype=float)
+        if q.shape != (len(self), 2):
+            raise ValueError(
+                f"points: expected shape ({len(self)}, 2) (one row per function), "
+                f"got {q.shape}"
+            )
+        return q - self._geo.c0
+
+    def psi(self, points) -> np.ndarray:
+        """Row ``i``: ``psi_i(points[i])``, shape (n,).
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> F = NavigationFunctions(SphereWorld(Disk([0, 0], 2)), [[0, 0]] * 2, [2, 1])
+        >>> F.psi([[1, 0], [1, 0]]).round(6).tolist()  # k log 1 - log 3
+        [-1.098612, -1.098612]
+        """
+        return _k.psi(self._geo, self._prep(points), self._gc, self.ks)
+
+    def psi_gradient(self, points) -> np.ndarray:
+        """Row ``i``: ``grad psi_i(points[i])``, shape (n, 2).
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> F = NavigationFunctions(SphereWorld(Disk([0, 0], 2)), [[0, 0]] * 2, [2, 1])
+        >>> F.psi_gradient([[1, 0], [1, 0]]).round(6).tolist()  # 2k + 2/3
+        [[4.666667, 0.0], [2.666667, 0.0]]
+        """
+        return _k.psi_gradient(self._geo, self._prep(points), self._gc, self.ks)
+
+    def psi_hessian(self, points) -> np.ndarray:
+        """Row ``i``: psi_i's Hessian at ``points[i]``, shape (n, 2, 2).
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> F = NavigationFunctions(SphereWorld(Disk([0, 0], 2)), [[0, 0]], 2)
+        >>> F.psi_hessian([[1, 0]]).round(6).tolist()
+        [[[-2.888889, 0.0], [0.0, 4.666667]]]
+        """
+        return _k.psi_hessian(self._geo, self._prep(points), self._gc, self.ks)
+
+    def direction(self, points) -> np.ndarray:
+        """Row ``i``: unit ``-grad phi_i(points[i])``, shape (n, 2).
+
+        Zero at a row's own goal and at its critical points; NaN outside
+        open free space.
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> F = NavigationFunctions(SphereWorld(Disk([0, 0], 2)), [[0, 0], [1, 0]], 3)
+        >>> (F.direction([[1, 0], [1, 0]]).round(6) + 0.0).tolist()
+        [[-1.0, 0.0], [0.0, 0.0]]
+        """
+        return _k.direction(self._geo, self._prep(points), self._gc, self.ks)
+
+    def log_value(self, points) -> np.ndarray:
+        """Row ``i``: ``log phi_i(points[i])``, shape (n,).
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> F = NavigationFunctions(SphereWorld(Disk([0, 0], 2)), [[0, 0]], 1)
+        >>> F.log_value([[1, 0]]).round(6).tolist()  # log(1/4)
+        [-1.386294]
+        """
+        psi = self.psi(points)
+        with np.errstate(invalid="ignore"):
+            return -_k.softplus(-psi) / self.ks
+
+    def value(self, points) -> np.ndarray:
+        """Row ``i``: ``phi_i(points[i])`` in ``[0, 1]``, shape (n,).
+
+        Examples
+        --------
+        >>> from topo import Disk, SphereWorld
+        >>> F = NavigationFunctions(SphereWorld(Disk([0, 0], 2)), [[0, 0]], 1)
+        >>> F.value([[1, 0]]).round(6).tolist()
+        [0.25]
+        """
+        return np.exp(self.log_value(points))

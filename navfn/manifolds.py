@@ -23,13 +23,15 @@ from typing import Any
 
 import numpy as np
 
-from .flow import _Fields, _function_arrays, _trace
+from .critical import critical_points
+from .flow import _Fields, _function_arrays, _results, _trace
 
 __all__ = [
     "SeparatrixCrossing",
     "stable_manifold",
     "separatrices",
     "separatrices_many",
+    "trace_separatrices",
     "crosses_separatrix",
 ]
 
@@ -58,6 +60,27 @@ class SeparatrixCrossing:
     branch: int
     t: float
     obstacle: int | None
+
+    def to_dict(self) -> dict:
+        """JSON-ready form; ``saddle`` as :meth:`CriticalPoint.to_dict` or a position.
+
+        Examples
+        --------
+        >>> c = SeparatrixCrossing([1.0, 0.0], np.array([2.0, 0.0]), 0, 0.5, 3)
+        >>> c.to_dict()  # doctest: +NORMALIZE_WHITESPACE
+        {'saddle': [1.0, 0.0], 'point': [2.0, 0.0], 'branch': 0, 't': 0.5,
+         'obstacle': 3}
+        """
+        s = self.saddle
+        return {
+            "saddle": s.to_dict()
+            if hasattr(s, "to_dict")
+            else np.asarray(s, dtype=float).tolist(),
+            "point": np.asarray(self.point, dtype=float).tolist(),
+            "branch": int(self.branch),
+            "t": float(self.t),
+            "obstacle": None if self.obstacle is None else int(self.obstacle),
+        }
 
 
 def _saddle_frames(fields: _Fields, pos, goals, ks, trusted):
@@ -105,7 +128,7 @@ def _trace_saddles(fields, pos, goals, ks, tol, offset, refine, trusted):
     starts = np.concatenate([q + off[:, None] * v, q - off[:, None] * v])
     g2 = np.concatenate([goals, goals])
     k2 = np.concatenate([ks, ks])
-    paths, _ = _trace(
+    paths, codes = _trace(
         fields,
         starts + fields.c0,
         g2 + fields.c0,
@@ -116,10 +139,8 @@ def _trace_saddles(fields, pos, goals, ks, tol, offset, refine, trusted):
         check_start=False,
     )
     sad = q + fields.c0
-    return [
-        (np.vstack([sad[i], paths[i]]), np.vstack([sad[i], paths[n + i]]))
-        for i in range(n)
-    ]
+    res = _results([np.vstack([sad[i % n], p]) for i, p in enumerate(paths)], codes)
+    return [(res[i], res[n + i]) for i in range(n)]
 
 
 def _position(saddle) -> np.ndarray:
@@ -181,24 +202,25 @@ def stable_manifold(
     fields, goals, ks = _function_arrays(nf, 1)
     trusted = np.array([getattr(saddle, "kind", None) == "saddle"])
     g = goals - fields.c0
-    return _trace_saddles(fields, p, g, ks, tol, offset, refine, trusted)[0]
+    a, b = _trace_saddles(fields, p, g, ks, tol, offset, refine, trusted)[0]
+    return a.path, b.path
 
 
-def separatrices_many(
-    nfs: Sequence,
+def trace_separatrices(
+    nfs,
     saddles: Sequence | None = None,
     tol: float = 1e-8,
     *,
     refine: int = 4,
 ) -> list[list[tuple]]:
-    """:func:`separatrices` of many functions, integrated together.
+    """Both stable-manifold branches of every saddle, each with how it ended.
 
     Functions sharing a world (they may differ in goal and ``k``) are traced
     in one batched integrator call per world.
 
     Parameters
     ----------
-    nfs : sequence of NavigationFunction
+    nfs : sequence of NavigationFunction, or NavigationFunctions
     saddles : sequence of lists, optional
         Per function, its saddles (CriticalPoint or positions); by default
         those of :func:`navfn.critical_points`.
@@ -208,20 +230,27 @@ def separatrices_many(
     Returns
     -------
     list (per function) of lists of ``(saddle, branch_a, branch_b)``
+        The branches are :class:`FlowResult` s whose ``path`` starts at the
+        (polished) saddle, as in :func:`stable_manifold`; ``status`` is
+        ``BOUNDARY`` for a branch that reached an obstacle or the workspace
+        boundary, else ``MAXIMUM``, ``SADDLE``, ``BUDGET`` or ``FAILED``.
+
+    Raises
+    ------
+    ValueError
+        When a given saddle is not a saddle, or the list lengths differ.
 
     Examples
     --------
     >>> from topo import Disk, SphereWorld
     >>> from navfn import NavigationFunction
-    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1), Disk([-3, 3], 1)])
-    >>> nfs = [NavigationFunction(w, g, k=5) for g in ([-5, 0], [0, -5])]
-    >>> [len(s) for s in separatrices_many(nfs)]
-    [2, 2]
+    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
+    >>> [(s, a, b)] = trace_separatrices([NavigationFunction(w, [-5, 0], k=4)])[0]
+    >>> a.status.value, b.status.value
+    ('boundary', 'boundary')
     """
     nfs = list(nfs)
     if saddles is None:
-        from .critical import critical_points
-
         saddles = [[c for c in critical_points(f) if c.kind == "saddle"] for f in nfs]
     saddles = [list(s) for s in saddles]
     if len(saddles) != len(nfs):
@@ -251,6 +280,45 @@ def separatrices_many(
         for i, s, (a, b) in zip(owner, sad, br, strict=True):
             out[i].append((s, a, b))
     return out
+
+
+def separatrices_many(
+    nfs,
+    saddles: Sequence | None = None,
+    tol: float = 1e-8,
+    *,
+    refine: int = 4,
+) -> list[list[tuple]]:
+    """:func:`separatrices` of many functions, integrated together.
+
+    Functions sharing a world (they may differ in goal and ``k``) are traced
+    in one batched integrator call per world; the polylines of
+    :func:`trace_separatrices`.
+
+    Parameters
+    ----------
+    nfs : sequence of NavigationFunction, or NavigationFunctions
+    saddles : sequence of lists, optional
+        Per function, its saddles (CriticalPoint or positions); by default
+        those of :func:`navfn.critical_points`.
+    tol, refine
+        As in :func:`stable_manifold`.
+
+    Returns
+    -------
+    list (per function) of lists of ``(saddle, branch_a, branch_b)``
+
+    Examples
+    --------
+    >>> from topo import Disk, SphereWorld
+    >>> from navfn import NavigationFunction
+    >>> w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1), Disk([-3, 3], 1)])
+    >>> nfs = [NavigationFunction(w, g, k=5) for g in ([-5, 0], [0, -5])]
+    >>> [len(s) for s in separatrices_many(nfs)]
+    [2, 2]
+    """
+    res = trace_separatrices(nfs, saddles, tol, refine=refine)
+    return [[(s, a.path, b.path) for s, a, b in per] for per in res]
 
 
 def separatrices(nf, tol: float = 1e-8, *, refine: int = 4) -> list[tuple]:

@@ -16,16 +16,17 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from navfn import NavigationFunction
-from navfn._kbound import epsilons
-from navfn.validity import (
+from navfn import (
     KScan,
+    NavigationFunction,
+    auto_function,
     auto_k,
     k_bound,
     k_transitions,
     valid_k_intervals,
     validity,
 )
+from navfn._kbound import epsilons
 from topo import Disk, SphereWorld
 from topo.errors import InvalidWorldError, ValidityError
 
@@ -315,8 +316,10 @@ def test_auto_picks_lower_end_of_last_interval():
     k = auto_k(w, g, k_hi=min(kb, 60.0))
     iv = valid_k_intervals(w, g, 1.0, min(kb, 60.0))
     assert k == iv[-1][0]
-    nf = NavigationFunction.auto(w, g, k_hi=min(kb, 60.0))
-    assert nf.k == k
+    nf = auto_function(w, g, k_hi=min(kb, 60.0))
+    assert nf.k == k and isinstance(nf, NavigationFunction)
+    with pytest.warns(DeprecationWarning, match="auto_function"):
+        assert NavigationFunction.auto(w, g, k_hi=min(kb, 60.0)).k == k
     assert validity(NavigationFunction(w, g, k * (1 + 1e-4))).valid
     assert not brute_valid(w, g, k * (1 - 1e-4))
 
