@@ -153,59 +153,81 @@ class Controller:
         )
         return np.where(d <= c.goal_tolerance, 0.0, s)
 
-    def _constraint_vectors(self, P: np.ndarray):
-        """(active (L, 2), Vi (L, 2, 2), Vj (L, 2, 2)): range then LOS."""
+    def _constraints(self, P: np.ndarray):
+        """Active link constraints at ``P``.
+
+        Returns ``active`` (L, 2) (range, LOS per link) and the constraints
+        as rows: ``link`` (K,), ``vi``, ``vj`` (K, 2) - robot ``links[link,
+        0]`` wants ``u . vi >= 0``, robot ``links[link, 1]`` ``u . vj >= 0``.
+        Margin mode: :func:`analysis.range_constraint` and every (link,
+        obstacle) pair of :func:`analysis.los_constraint_pairs` within the
+        margin (a link between two obstacles keeps both).  Paper mode: the
+        negative gradients of the range and LOS potentials where non-zero.
+        """
         from .. import potentials as pot
 
         L = len(self.links)
         qi, qj = P[self.links[:, 0]], P[self.links[:, 1]]
+        active = np.zeros((L, 2), bool)
+        if L == 0:
+            z = np.zeros((0, 2))
+            return active, np.zeros(0, int), z, z.copy()
         if self.mode == "margin":
             ar, ri, rj = pot.range_constraint(
                 qi, qj, self.rho_max, self.control.range_margin
             )
-            al, li, lj, _ = pot.los_constraint(
+            lk, _, _, li, lj = pot.los_constraint_pairs(
                 self.world, qi, qj, self.control.los_margin
             )
-        else:
-            has_los = np.atleast_1d(line_of_sight(self.world, qi, qj))
-            self._ol_point = np.where(has_los[:, None], qi, self._ol_point)
-            self._ol_dir = np.where(has_los[:, None], qj - qi, self._ol_dir)
-            ol = pot.OcclusionLine(self._ol_point, self._ol_dir)
-            gi, gj = pot.range_gradients(qi, qj, self.rho_max)
-            hi, hj = pot.los_gradients(qi, qj, ol, has_los)
-            ri, rj, li, lj = (
-                -np.asarray(gi),
-                -np.asarray(gj),
-                -np.asarray(hi),
-                -np.asarray(hj),
-            )
-            ar = np.any(ri != 0, axis=-1) | np.any(rj != 0, axis=-1)
-            al = np.any(li != 0, axis=-1) | np.any(lj != 0, axis=-1)
-        active = np.stack(
-            [np.asarray(ar, bool).reshape(L), np.asarray(al, bool).reshape(L)], axis=1
-        )
-        Vi = np.stack([np.reshape(ri, (L, 2)), np.reshape(li, (L, 2))], axis=1)
-        Vj = np.stack([np.reshape(rj, (L, 2)), np.reshape(lj, (L, 2))], axis=1)
-        return active, Vi, Vj
+            ar = np.asarray(ar, bool).reshape(L)
+            active[:, 0] = ar
+            active[lk, 1] = True
+            rows = np.flatnonzero(ar)
+            link = np.concatenate([rows, lk])
+            vi = np.concatenate([np.reshape(ri, (L, 2))[rows], li])
+            vj = np.concatenate([np.reshape(rj, (L, 2))[rows], lj])
+            return active, link, vi, vj
+        has_los = np.atleast_1d(line_of_sight(self.world, qi, qj))
+        now = pot.occlusion_line(qi, qj)
+        self._ol_point = np.where(has_los[:, None], now.point, self._ol_point)
+        self._ol_dir = np.where(has_los[:, None], now.direction, self._ol_dir)
+        ol = pot.OcclusionLine(self._ol_point, self._ol_dir)
+        gi, gj = pot.range_gradients(qi, qj, self.rho_max)
+        hi, hj = pot.los_gradients(qi, qj, ol, has_los)
+        gi, gj, hi, hj = (np.reshape(x, (L, 2)) for x in (gi, gj, hi, hj))
+        active[:, 0] = np.any(gi != 0, axis=1) | np.any(gj != 0, axis=1)
+        active[:, 1] = np.any(hi != 0, axis=1) | np.any(hj != 0, axis=1)
+        r0, r1 = np.flatnonzero(active[:, 0]), np.flatnonzero(active[:, 1])
+        link = np.concatenate([r0, r1])
+        vi = -np.concatenate([gi[r0], hi[r1]])
+        vj = -np.concatenate([gj[r0], hj[r1]])
+        return active, link, vi + 0.0, vj + 0.0
+
+    def _stack(self, link, vi, vj):
+        """Scatter constraint rows into per-robot stacks (n, P, 2), (n, P)."""
+        n = self.n
+        robot = np.concatenate([self.links[link, 0], self.links[link, 1]])
+        vec = np.concatenate([vi, vj])
+        order = np.argsort(robot, kind="stable")
+        robot, vec = robot[order], vec[order]
+        count = np.bincount(robot, minlength=n)
+        start = np.concatenate([[0], np.cumsum(count)[:-1]])
+        rank = np.arange(len(robot)) - start[robot]
+        width = int(count.max(initial=0))
+        C = np.zeros((n, width, 2))
+        M = np.zeros((n, width), bool)
+        C[robot, rank] = vec
+        M[robot, rank] = True
+        return C, M
 
     def _obstacle_normals(self, P: np.ndarray):
-        """Outward normals (n, M+1, 2) of the obstacles (and workspace) near
-        each robot, with their mask: within ``max(los_margin, max_speed dt)``."""
-        w = self.world
+        """:func:`analysis.obstacle_constraints` within ``max(los_margin,
+        max_speed dt)`` of each robot."""
+        from ..potentials import obstacle_constraints
+
         c = self.control
         margin = max(c.los_margin, c.max_speed * self._dt)
-        dx = P[:, None, :] - w.centers[None]
-        dist = np.hypot(dx[..., 0], dx[..., 1])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            N = dx / dist[..., None]
-            e = w.boundary.center - P
-            de = np.hypot(e[:, 0], e[:, 1])
-            Ne = e / np.where(de > 0, de, 1.0)[:, None]
-        gap = dist - w.radii[None]
-        ws_gap = w.boundary.radius - de
-        N = np.concatenate([N, Ne[:, None]], axis=1)
-        mask = np.concatenate([gap <= margin, (ws_gap <= margin)[:, None]], axis=1)
-        return np.nan_to_num(N), mask
+        return obstacle_constraints(self.world, P, margin)
 
     # --------------------------------------------------------------- step
     def step(self, positions, dt: float) -> np.ndarray:
@@ -225,26 +247,15 @@ class Controller:
         """
         P = np.asarray(positions, dtype=float).reshape(self.n, 2)
         self._dt = float(dt)
-        n, L = self.n, len(self.links)
-        G = self.field.direction(P)
-        G = np.nan_to_num(G)
+        G = np.nan_to_num(self.field.direction(P))
         speed = self.speeds(P, dt)
         self.at_goal = speed == 0
-        active, Vi, Vj = self._constraint_vectors(P)
+        active, link, vi, vj = self._constraints(P)
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
-            D = 2 * self.max_degree
-            C = np.zeros((n, D, 2))
-            M = np.zeros((n, D), bool)
-            if L:
-                i, j = self.links[:, 0], self.links[:, 1]
-                for k in (0, 1):  # range, LOS
-                    C[i, 2 * self.slot_i + k] = Vi[:, k]
-                    C[j, 2 * self.slot_j + k] = Vj[:, k]
-                    M[i, 2 * self.slot_i + k] = active[:, k]
-                    M[j, 2 * self.slot_j + k] = active[:, k]
             from ..direction import compose_directions
 
+            C, M = self._stack(link, vi, vj)
             U, dropped, stopped = compose_directions(
                 G,
                 C,
@@ -254,19 +265,18 @@ class Controller:
                 obstacle_normals=N,
                 obstacle_mask=nmask,
             )
-        else:
-            from .lp import one_sided
-
-            # the LP's velocity as it is: rescaling could break a half-plane
-            V, dropped, stopped = one_sided(
-                G, speed, self.links, active, Vi, Vj, N, nmask
-            )
-        if self.coupling == "cooperative":
             nrm = np.hypot(U[:, 0], U[:, 1])
             U = np.where(
                 nrm[:, None] > 0, U / np.where(nrm > 0, nrm, 1.0)[:, None], 0.0
             )
             V = U * speed[:, None]
+        else:
+            from .lp import one_sided
+
+            # the LP's velocity as it is: rescaling could break a half-plane
+            V, dropped, stopped = one_sided(
+                G, speed, self.links, link, vi, vj, N, nmask
+            )
         self.goal_directions = G
         self.active = active
         self.dropped_goal = dropped & ~self.at_goal

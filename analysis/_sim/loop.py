@@ -34,15 +34,34 @@ class LinksBrokenAtStart(SwarmlinkError):
 
 
 def _link_state(ctl: Controller, P: np.ndarray):
-    """Lengths, signed clearances and whether each link holds, at P."""
+    """Lengths, signed clearances and whether each link holds, at P.
+
+    Line of sight is read from the clearance where it is clearly positive or
+    negative and decided by :func:`topo.line_of_sight` (exact) near 0.
+    """
     links = ctl.links
     a, b = P[links[:, 0]], P[links[:, 1]]
-    dist = np.hypot(*(b - a).T) if len(links) else np.zeros(0)
-    clear = ctl.link_clearance(P) if len(links) else np.zeros(0)
-    holds = dist <= ctl.rho_max
-    if len(links):
-        holds &= np.atleast_1d(line_of_sight(ctl.world, a, b))
+    e = b - a
+    dist = np.hypot(e[:, 0], e[:, 1])
+    clear = ctl.link_clearance(P)
+    holds = (dist <= ctl.rho_max) & (clear >= 0)
+    near = np.flatnonzero(np.abs(clear) <= 1e-9 * (1.0 + ctl.world.boundary.radius))
+    if near.size:
+        los = np.atleast_1d(line_of_sight(ctl.world, a[near], b[near]))
+        holds[near] = (dist[near] <= ctl.rho_max) & los
     return dist, clear, holds
+
+
+def _robot_clearance(world, P: np.ndarray) -> np.ndarray:
+    """A lower bound of each robot's clearance (for the path filter)."""
+    c0, R = world.boundary.center, world.boundary.radius
+    d = R - np.hypot(*(P - c0).T)
+    if world.n_obstacles:
+        x = P[:, None, :] - world.centers[None]
+        d = np.minimum(
+            d, (np.hypot(x[..., 0], x[..., 1]) - world.radii[None]).min(axis=1)
+        )
+    return d - 1e-12 * (1.0 + R + np.abs(c0).max())
 
 
 def _check_start(ctl: Controller, P: np.ndarray) -> None:
@@ -241,7 +260,7 @@ def run(
                 )
             prev_infeasible = infeasible
             proposal = P + dt * V
-            robot_clear = np.asarray(world.clearance(P), float)
+            robot_clear = _robot_clearance(world, P)
             P1, scale, first = shorten_step(
                 world,
                 links,

@@ -89,7 +89,7 @@ def solve_lp2(
     return U[k] + 0.0
 
 
-def one_sided(G, speed, links, active, Vi, Vj, N, nmask):
+def one_sided(G, speed, links, link, vi, vj, N, nmask):
     """Velocities (n, 2) under eq. V.5, computed in decreasing robot index.
 
     Parameters
@@ -100,10 +100,10 @@ def one_sided(G, speed, links, active, Vi, Vj, N, nmask):
         Speed bounds.
     links : ndarray of int (L, 2)
         Rows ``i < j``.
-    active : ndarray of bool (L, 2)
-        Range / LOS constraint active.
-    Vi, Vj : ndarray (L, 2, 2)
-        Constraint vectors of the two robots (range, LOS).
+    link : ndarray of int (K,)
+        The link of each active constraint.
+    vi, vj : ndarray (K, 2)
+        Its vectors for the link's two robots.
     N : ndarray (n, Q, 2), nmask : ndarray of bool (n, Q)
         Obstacle normals near each robot (half-planes ``n . u >= 0``).
 
@@ -117,9 +117,8 @@ def one_sided(G, speed, links, active, Vi, Vj, N, nmask):
     --------
     >>> G = np.array([[1.0, 0], [1.0, 0]])
     >>> links = np.array([[0, 1]])
-    >>> act = np.array([[True, False]])
-    >>> Vi = np.array([[[1.0, 0], [0, 0]]]); Vj = -Vi   # range: q_j - q_i = (1, 0)
-    >>> V, d, s = one_sided(G, np.ones(2), links, act, Vi, Vj,
+    >>> vi = np.array([[1.0, 0]]); vj = -vi   # range: q_j - q_i = (1, 0)
+    >>> V, d, s = one_sided(G, np.ones(2), links, np.array([0]), vi, vj,
     ...                     np.zeros((2, 0, 2)), np.zeros((2, 0), bool))
     >>> V.tolist()  # robot 1 moves first; robot 0 keeps up
     [[1.0, 0.0], [1.0, 0.0]]
@@ -128,23 +127,19 @@ def one_sided(G, speed, links, active, Vi, Vj, N, nmask):
     V = np.zeros((n, 2))
     stopped = np.zeros(n, bool)
     links = np.asarray(links, int).reshape(-1, 2)
-    order = np.argsort(links[:, 0], kind="stable")
-    lo = np.searchsorted(links[order, 0], np.arange(n + 1))
+    owner = links[link, 0] if len(link) else np.zeros(0, int)
+    order = np.argsort(owner, kind="stable")
+    lo = np.searchsorted(owner[order], np.arange(n + 1))
+    partner = links[link, 1] if len(link) else np.zeros(0, int)
     for i in range(n - 1, -1, -1):
         rows = order[lo[i] : lo[i + 1]]
-        A, b = [], []
-        for k in (0, 1):
-            sel = rows[active[rows, k]]
-            if sel.size:
-                A.append(Vi[sel, k])
-                b.append(-np.sum(Vj[sel, k] * V[links[sel, 1]], axis=1))
+        A = [vi[rows]]
+        b = [-np.sum(vj[rows] * V[partner[rows]], axis=1)]
         q = nmask[i]
         if np.any(q):
             A.append(N[i, q])
             b.append(np.zeros(int(q.sum())))
-        A_ = np.concatenate(A) if A else np.zeros((0, 2))
-        b_ = np.concatenate(b) if b else np.zeros(0)
-        u = solve_lp2(G[i], float(speed[i]), A_, b_)
+        u = solve_lp2(G[i], float(speed[i]), np.concatenate(A), np.concatenate(b))
         if u is None:
             stopped[i] = True
         else:
