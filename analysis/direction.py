@@ -116,21 +116,34 @@ def _check_stack(V, mask, name: str = "V") -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(
             f"mask: expected shape {V.shape[:2]} to match {name}, got {mask.shape}"
         )
-    if not np.all(np.isfinite(V[mask])):
+    if not np.isfinite(V).all() and not np.all(np.isfinite(V[mask])):
         raise ValueError(f"{name}: vectors must be finite")
     return V, mask
 
 
 # ------------------------------------------------------------------ kernels
 def _unit(V: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit vectors (zeros where invalid or zero) and the updated mask."""
-    m = np.maximum(np.abs(V[..., 0]), np.abs(V[..., 1]))
-    valid = valid & (m > 0)
+    """Unit vectors (zeros where invalid or zero) and the updated mask.
+
+    ``V / hypot(V)``; where ``hypot`` overflows or is subnormal the vector is
+    first scaled by its largest component (no overflow, no underflow).
+    """
+    r = np.hypot(V[..., 0], V[..., 1])
+    valid = valid & (r > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        W = V / np.where(valid, m, 1.0)[..., None]  # largest component is +-1
-        W /= np.hypot(W[..., 0], W[..., 1])[..., None]
+        W = V / np.where(valid, r, 1.0)[..., None]
+    odd = valid & ((r == np.inf) | (r < 1e-300))
+    if np.any(odd):
+        X = V[odd]
+        X = X / np.max(np.abs(X), axis=-1, keepdims=True)  # largest component +-1
+        W[odd] = X / np.hypot(X[:, 0], X[:, 1])[:, None]
     W[~valid] = 0.0
     return W, valid
+
+
+def _nonzero(V: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``mask`` without the exactly zero vectors."""
+    return mask & ((V[..., 0] != 0) | (V[..., 1] != 0))
 
 
 class _Cone(NamedTuple):
@@ -142,13 +155,19 @@ class _Cone(NamedTuple):
     line: np.ndarray  # (n,) two gaps >= pi: every vector on one line (both ways)
 
 
-def _cone(U: np.ndarray, valid: np.ndarray) -> _Cone:
-    """Extreme vectors of the cone of unit vectors ``U`` (n, P, 2), batched.
+def _cone(U: np.ndarray, valid: np.ndarray, line: bool = False) -> _Cone:
+    """Extreme unit vectors of the cone of the vectors ``U`` (n, P, 2), batched.
+
+    ``U`` need not be normalised (``arctan2`` is scale-free); ``valid`` must
+    exclude zero vectors (:func:`_nonzero`).
 
     Sort the angles along axis 1; the largest circular gap between
     consecutive angles is the complement of the cone.  ``v_a`` follows the
     gap (every other vector is counter-clockwise of it: ``v_a x v_j >= 0``)
     and ``v_b`` precedes it (``v_b x v_l <= 0``), as in Algorithm 1.
+    Absent vectors take the sentinel angle ``min + 2 pi``, so one sort and
+    one ``diff`` give every gap, the wrap-around one included.  With
+    ``line``, also flag rows with a second gap ``>= pi - ANGLE_TOL``.
     """
     n, P = valid.shape
     rows = np.arange(n)
@@ -156,28 +175,27 @@ def _cone(U: np.ndarray, valid: np.ndarray) -> _Cone:
     if P == 0:
         z = np.zeros((n, 2))
         return _Cone(count, np.ones(n, bool), z, z.copy(), np.zeros(n), z[:, 0] > 0)
-    ang = np.where(valid, np.arctan2(U[..., 1], U[..., 0]), np.inf)
-    order = np.argsort(ang, axis=1, kind="stable")
-    s = np.take_along_axis(ang, order, axis=1)
-    gaps = np.full((n, P), -np.inf)
-    last = np.maximum(count - 1, 0)
-    if P > 1:
-        inner = np.arange(P - 1)[None, :] < last[:, None]
-        with np.errstate(invalid="ignore"):
-            gaps[:, :-1] = np.where(inner, s[:, 1:] - s[:, :-1], -np.inf)
-    with np.errstate(invalid="ignore"):
-        wrap = s[:, 0] + _TWO_PI - s[rows, last]
-    gaps[rows, last] = np.where(count >= 1, wrap, -np.inf)
+    ang = np.arctan2(U[..., 1], U[..., 0])
+    amin = np.min(np.where(valid, ang, np.inf), axis=1)
+    amin[count == 0] = 0.0
+    sentinel = (amin + _TWO_PI)[:, None]
+    s = np.sort(np.where(valid, ang, sentinel), axis=1)
+    gaps = np.diff(np.concatenate([s, sentinel], axis=1), axis=1)
     k = np.argmax(gaps, axis=1)
     g = gaps[rows, k]
-    start = np.where(count >= 1, (k + 1) % np.maximum(count, 1), 0)
-    va = U[rows, order[rows, start]]
-    vb = U[rows, order[rows, k]]
+    theta_b = s[rows, k]
+    theta_a = s[rows, np.where(k + 1 < count, k + 1, 0)]
+    ia = np.argmax(valid & (ang == theta_a[:, None]), axis=1)
+    ib = np.argmax(valid & (ang == theta_b[:, None]), axis=1)
+    va = _unit(U[rows, ia], np.ones(n, bool))[0]
+    vb = _unit(U[rows, ib], np.ones(n, bool))[0]
     feasible = (count == 0) | (g >= np.pi - ANGLE_TOL)
     width = np.where(count >= 1, _TWO_PI - g, 0.0)
-    gaps[rows, k] = -np.inf
-    line = (count >= 2) & (np.max(gaps, axis=1) >= np.pi - ANGLE_TOL)
-    return _Cone(count, feasible, va, vb, width, line)
+    two = np.zeros(n, bool)
+    if line:
+        gaps[rows, k] = -np.inf
+        two = (count >= 2) & (np.max(gaps, axis=1) >= np.pi - ANGLE_TOL)
+    return _Cone(count, feasible, va, vb, width, two)
 
 
 def _rot_plus(v: np.ndarray) -> np.ndarray:
@@ -199,7 +217,7 @@ def _normalise_rows(u: np.ndarray) -> np.ndarray:
 
 
 def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
-    """Algorithm 1 on unit vectors, batched; NaN rows when infeasible."""
+    """Algorithm 1, batched (vectors need not be unit); NaN rows when infeasible."""
     c = _cone(U, valid)
     u = alpha * _rot_plus(c.va) + (1.0 - alpha) * _rot_minus(c.vb)
     narrow = c.width <= PARALLEL_TOL
@@ -212,9 +230,9 @@ def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
 
 def _goal_closest(U: np.ndarray, valid: np.ndarray) -> np.ndarray:
     """Unit direction of ``K = {u : u . U_i >= 0, i >= 1}`` closest to U_0."""
-    g = U[:, 0]
-    Uc, vc = U[:, 1:], valid[:, 1:]
-    c = _cone(Uc, vc)
+    g = _unit(U[:, 0], valid[:, 0])[0]
+    Uc, vc = _unit(U[:, 1:], valid[:, 1:])
+    c = _cone(Uc, vc, line=True)
     dots = np.einsum("npk,nk->np", Uc, g)
     admissible = np.all(np.where(vc, dots >= 0, True), axis=1)
     # K is the arc from Rot(-90) v_b (clockwise end) to Rot(+90) v_a; when
@@ -287,8 +305,7 @@ def feasible_directions(V, mask=None, alpha: float = 0.5, method: str = "paper")
     method = _check_method(method)
     alpha = _check_alpha(alpha)
     V, mask = _check_stack(V, mask)
-    U, valid = _unit(V, mask)
-    return _directions(U, valid, alpha, method)
+    return _directions(V, _nonzero(V, mask), alpha, method)
 
 
 def feasible_direction(vectors, alpha: float = 0.5, method: str = "paper"):
@@ -449,8 +466,8 @@ def compose_directions(
             raise ValueError(
                 f"obstacle_normals: expected {n} rows to match goals, got {len(N)}"
             )
-    Ug, vg = _unit(g[:, None, :], np.ones((n, 1), bool))
-    Uc, vc = _unit(C, mask)
+    Ug, vg = g[:, None, :], _nonzero(g[:, None, :], np.ones((n, 1), bool))
+    Uc, vc = C, _nonzero(C, mask)
     U1, v1 = np.concatenate([Ug, Uc], axis=1), np.concatenate([vg, vc], axis=1)
     goal_ok = _cone(U1, v1).feasible
     out = np.zeros((n, 2))
@@ -460,7 +477,7 @@ def compose_directions(
     drop = np.flatnonzero(~goal_ok)
     stopped = np.zeros(n, bool)
     if drop.size:
-        Un, vn = _unit(N[drop], nmask[drop])
+        Un, vn = N[drop], _nonzero(N[drop], nmask[drop])
         U2 = np.concatenate([Uc[drop], Un], axis=1)
         v2 = np.concatenate([vc[drop], vn], axis=1)
         if method == "paper":
