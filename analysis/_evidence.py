@@ -222,8 +222,9 @@ def robot_record(s: Scenario, w: NavfnWork, i: int) -> dict[str, Any]:
     k = float(s.robot_k[i])
     p = w.flows[i]
     reasons = []
-    if v.spurious_minima:
-        reasons.append(f"{len(v.spurious_minima)} spurious minimum(s)")
+    for c in v.spurious_minima:
+        x, y = _pt(c.position)
+        reasons.append(f"spurious minimum at [{x:.4g}, {y:.4g}]")
     if v.degenerate:
         reasons.append(f"{len(v.degenerate)} degenerate critical point(s)")
     if not v.saddle_count_ok:

@@ -403,12 +403,7 @@ def _robot_check(robots: list[dict]) -> Check:
         )
     parts = []
     for r in bad[:5]:
-        txt = f"robot {r['i']} (k={r['k']:g}): " + ", ".join(r["reasons"])
-        if r["spurious_minima"]:
-            txt += " at " + ", ".join(
-                f"[{x:.4g}, {y:.4g}]" for x, y in r["spurious_minima"]
-            )
-        parts.append(txt)
+        parts.append(f"robot {r['i']} (k={r['k']:g}): " + ", ".join(r["reasons"]))
     more = f"; {len(bad) - 5} more" if len(bad) > 5 else ""
     return Check("navfn_validity", "fail", "; ".join(parts) + more)
 
@@ -454,7 +449,7 @@ def _same_side_check(s: Scenario, links: list[dict]) -> Check:
             "fail",
             f"{len(bad)} of {len(links)} links: the descents of "
             + "; ".join(
-                f"({lk['i']}, {lk['j']}) [lambda = {lk['same_side']['word']}]"
+                f"({lk['i']}, {lk['j']}) [lambda = {_short(lk['same_side']['word'])}]"
                 for lk in bad[:5]
             )
             + " pass an obstacle on opposite sides"
@@ -468,6 +463,10 @@ def _same_side_check(s: Scenario, links: list[dict]) -> Check:
         "the pure descents of both robots of every link pass every obstacle on "
         "the same side" + note,
     )
+
+
+def _short(text: str, n: int = 40) -> str:
+    return text if len(text) <= n else text[: n - 3] + "..."
 
 
 def _skip_links(links: list[dict], names: tuple[str, ...], reason: str) -> None:
