@@ -165,8 +165,9 @@ def _cone(U: np.ndarray, valid: np.ndarray, line: bool = False) -> _Cone:
     consecutive angles is the complement of the cone.  ``v_a`` follows the
     gap (every other vector is counter-clockwise of it: ``v_a x v_j >= 0``)
     and ``v_b`` precedes it (``v_b x v_l <= 0``), as in Algorithm 1.
-    Absent vectors take the sentinel angle ``min + 2 pi``, so one sort and
-    one ``diff`` give every gap, the wrap-around one included.  With
+    Absent vectors take the sentinel angle ``min + 2 pi`` (valid angles are
+    ``<= pi <=`` the sentinel), so one sort and one difference give every
+    gap, the wrap-around one included.  With
     ``line``, also flag rows with a second gap ``>= pi - ANGLE_TOL``.
     """
     n, P = valid.shape
@@ -176,17 +177,26 @@ def _cone(U: np.ndarray, valid: np.ndarray, line: bool = False) -> _Cone:
         z = np.zeros((n, 2))
         return _Cone(count, np.ones(n, bool), z, z.copy(), np.zeros(n), z[:, 0] > 0)
     ang = np.arctan2(U[..., 1], U[..., 0])
-    amin = np.min(np.where(valid, ang, np.inf), axis=1)
-    amin[count == 0] = 0.0
-    sentinel = (amin + _TWO_PI)[:, None]
-    s = np.sort(np.where(valid, ang, sentinel), axis=1)
-    gaps = np.diff(np.concatenate([s, sentinel], axis=1), axis=1)
+    full = bool(valid.all())
+    ext = np.empty((n, P + 1))
+    if full:
+        ext[:, :P] = np.sort(ang, axis=1)
+    else:
+        ext[:, :P] = np.sort(np.where(valid, ang, np.inf), axis=1)
+        ext[count == 0, 0] = 0.0
+    ext[:, P] = ext[:, 0] + _TWO_PI  # the sentinel: min + 2 pi
+    if not full:  # absent vectors (sorted last, inf) take the sentinel angle
+        np.minimum(ext[:, :P], ext[:, P:], out=ext[:, :P])
+    gaps = ext[:, 1:] - ext[:, :-1]
     k = np.argmax(gaps, axis=1)
     g = gaps[rows, k]
-    theta_b = s[rows, k]
-    theta_a = s[rows, np.where(k + 1 < count, k + 1, 0)]
-    ia = np.argmax(valid & (ang == theta_a[:, None]), axis=1)
-    ib = np.argmax(valid & (ang == theta_b[:, None]), axis=1)
+    theta_b = ext[rows, k]
+    theta_a = ext[rows, np.where(k + 1 < count, k + 1, 0)]
+    eq_a, eq_b = ang == theta_a[:, None], ang == theta_b[:, None]
+    if not full:
+        eq_a &= valid
+        eq_b &= valid
+    ia, ib = np.argmax(eq_a, axis=1), np.argmax(eq_b, axis=1)
     va = _unit(U[rows, ia], np.ones(n, bool))[0]
     vb = _unit(U[rows, ib], np.ones(n, bool))[0]
     feasible = (count == 0) | (g >= np.pi - ANGLE_TOL)
@@ -219,7 +229,10 @@ def _normalise_rows(u: np.ndarray) -> np.ndarray:
 def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
     """Algorithm 1, batched (vectors need not be unit); NaN rows when infeasible."""
     c = _cone(U, valid)
-    u = alpha * _rot_plus(c.va) + (1.0 - alpha) * _rot_minus(c.vb)
+    # alpha Rot(+90) v_a + (1 - alpha) Rot(-90) v_b
+    u = np.empty_like(c.va)
+    u[:, 0] = (1.0 - alpha) * c.vb[:, 1] - alpha * c.va[:, 1]
+    u[:, 1] = alpha * c.va[:, 0] - (1.0 - alpha) * c.vb[:, 0]
     narrow = c.width <= PARALLEL_TOL
     u[narrow] = c.va[narrow] + c.vb[narrow]  # zero width: the common direction
     u = _normalise_rows(u)
@@ -231,10 +244,12 @@ def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
 def _goal_closest(U: np.ndarray, valid: np.ndarray) -> np.ndarray:
     """Unit direction of ``K = {u : u . U_i >= 0, i >= 1}`` closest to U_0."""
     g = _unit(U[:, 0], valid[:, 0])[0]
-    Uc, vc = _unit(U[:, 1:], valid[:, 1:])
+    Uc, vc = U[:, 1:], valid[:, 1:]
     c = _cone(Uc, vc, line=True)
-    dots = np.einsum("npk,nk->np", Uc, g)
-    admissible = np.all(np.where(vc, dots >= 0, True), axis=1)
+    # the sign of g . c needs no normalisation of c, and cannot be lost to
+    # overflow (|g| = 1: each product is finite, an overflowing sum keeps it)
+    dots = Uc[..., 0] * g[:, None, 0] + Uc[..., 1] * g[:, None, 1]
+    admissible = np.all((dots >= 0) | ~vc, axis=1)
     # K is the arc from Rot(-90) v_b (clockwise end) to Rot(+90) v_a; when
     # the constraints lie on one line (both ways) K is that line's normal,
     # both rays: Rot(+90) v_a and its opposite
