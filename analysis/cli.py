@@ -332,3 +332,8 @@ def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
         raise BadInput(f"--plot: {exc}") from None
     finally:
         plt.close(ax.figure)
+
+
+from ._study.cli import study as _study  # noqa: E402  (needs the helpers above)
+
+main.add_command(_study)

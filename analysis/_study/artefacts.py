@@ -1,0 +1,158 @@
+"""Counterexample files: write a study's confirmed ones; search and shrink.
+
+For each confirmed counterexample (a ``covered`` trial whose run and ``dt/2``
+rerun both fail) :func:`write_counterexamples` writes the scenario file, a
+figure and an animation of the margin-mode run (the figure and animation
+with :mod:`analysis.plot` when its ``plot_run`` / ``animate`` exist; the
+scenario file always).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from ..families import Family, sample_scenario
+from ..scenario import Scenario, save_scenario
+from .shrink import confirmed_counterexample, shrink
+from .storage import StudyDB
+
+__all__ = ["write_counterexamples", "search", "write_figures"]
+
+
+def write_figures(scenario: Scenario, stem: Path) -> list[Path]:
+    """Figure (``stem.png``) and animation (``stem.gif``) of the margin run.
+
+    Returns the files written (none when :mod:`analysis.plot` lacks
+    ``plot_run`` / ``animate`` or the run cannot be made).
+    """
+    import analysis
+    from analysis import plot
+
+    paths: list[Path] = []
+    if not hasattr(analysis, "simulate"):
+        return paths
+    try:
+        res = analysis.simulate(scenario, mode="margin")
+    except Exception:
+        return paths
+    if hasattr(plot, "plot_run"):
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 6))
+        plot.plot_run(res, scenario, ax=ax)
+        ax.set_title(f"{stem.name}: {res.outcome}")
+        p = stem.with_suffix(".png")
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    if hasattr(plot, "animate"):
+        p = stem.with_suffix(".gif")
+        try:
+            plot.animate(res, scenario, p)
+            paths.append(p)
+        except Exception:  # an animation writer may be missing
+            pass
+    return paths
+
+
+def _confirmed_trials(db: StudyDB) -> list[int]:
+    rows = db.conn.execute(
+        "SELECT trial FROM trials WHERE status = 'ok' AND verdict = 'covered' "
+        "AND confirmed = 1 ORDER BY trial"
+    )
+    return [r[0] for r in rows]
+
+
+def _family_of(db: StudyDB) -> tuple[Family, int]:
+    import json
+
+    st = db.study()
+    params = json.loads(st["params"])
+    tuples = {k: tuple(v) if isinstance(v, list) else v for k, v in params.items()}
+    return Family(**tuples), int(st["seed"])
+
+
+def write_counterexamples(
+    db: str | os.PathLike, out: str | os.PathLike
+) -> list[dict[str, Any]]:
+    """Write every confirmed counterexample of study ``db`` into ``out``.
+
+    Returns
+    -------
+    list of dict
+        Per counterexample: ``trial`` and ``files`` (scenario JSON first).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with StudyDB(db) as store:
+        family, seed = _family_of(store)
+        trials = _confirmed_trials(store)
+    written = []
+    for t in trials:
+        s = sample_scenario(family, seed, t)
+        stem = out / f"{family.name}-seed{seed}-trial{t}"
+        path = stem.with_suffix(".json")
+        save_scenario(s, path)
+        written.append({"trial": t, "files": [path, *write_figures(s, stem)]})
+    return written
+
+
+def search(
+    family: Family,
+    budget: int,
+    seed: int,
+    out: str | os.PathLike,
+    *,
+    workers: int | None = None,
+    progress: bool = False,
+    predicate=confirmed_counterexample,
+) -> list[dict[str, Any]]:
+    """Sample ``budget`` trials, shrink every confirmed counterexample.
+
+    The trials run as a (resumable) study in ``out/search.db``.  Each
+    covered, confirmed counterexample is written as ``trial-I.json`` and,
+    shrunk with :func:`analysis._study.shrink.shrink` under ``predicate``,
+    as ``trial-I-minimal.json``.
+
+    Returns
+    -------
+    list of dict
+        Per counterexample: ``trial``, ``original``, ``minimal`` (paths),
+        ``robots``, ``links``, ``obstacles`` (of the minimal one), ``steps``.
+    """
+    from .execute import run_study
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    db = out / "search.db"
+    run_study(db, family, budget, seed, workers=workers, progress=progress)
+    with StudyDB(db) as store:
+        trials = _confirmed_trials(store)
+    found = []
+    for t in trials:
+        s = sample_scenario(family, seed, t)
+        orig = out / f"trial-{t}.json"
+        save_scenario(s, orig)
+        if not predicate(s):  # not reproducible: keep the original only
+            continue
+        r = shrink(s, predicate)
+        m = r.scenario
+        mini = out / f"trial-{t}-minimal.json"
+        save_scenario(m, mini)
+        found.append(
+            {
+                "trial": t,
+                "original": orig,
+                "minimal": mini,
+                "robots": m.n_robots,
+                "links": len(m.links),
+                "obstacles": m.world.n_obstacles,
+                "steps": len(r.steps),
+            }
+        )
+    return found

@@ -1,0 +1,268 @@
+"""``swarmlink study``: run, report, sample, counterexamples, search."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from ..cli import EXIT_FINDING, BadInput, emit_json, handle_errors
+from ..families import FAMILIES, SamplingError, get_family, sample_scenario
+from ..scenario import save_scenario
+from .storage import StudyMismatch
+
+__all__ = ["study"]
+
+
+def _family(name: str):
+    try:
+        return get_family(name)
+    except ValueError as exc:
+        raise BadInput(f"--family: {exc}") from None
+
+
+_family_option = click.option(
+    "--family",
+    required=True,
+    metavar="NAME",
+    help=f"Scenario family ({', '.join(FAMILIES)}).",
+)
+_seed_option = click.option(
+    "--seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Study seed: scenario i comes from SeedSequence([seed, i]).",
+)
+
+
+@click.group()
+def study() -> None:
+    """Monte Carlo studies of the conjecture (Sect. V) on scenario families.
+
+    \b
+    Exit status: 0 done; 1 internal error; 2 bad input or usage (also a
+    database made by another study configuration); 3 (search) no
+    counterexample found.
+    """
+
+
+@study.command("run")
+@_family_option
+@click.option(
+    "--n", "n", type=click.IntRange(min=0), required=True, help="Trials 0..N-1."
+)
+@_seed_option
+@click.option(
+    "--db", type=click.Path(path_type=Path), required=True, help="SQLite file."
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Local worker processes [default: all cores].",
+)
+@click.option(
+    "--scheduler",
+    metavar="tcp://HOST:PORT",
+    default=None,
+    help="Run on an existing Dask distributed cluster.",
+)
+@click.option(
+    "--trial-timeout",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Wall-clock limit per trial, seconds (then an error row).",
+)
+@click.option("--paper-mode", is_flag=True, help="Also record a paper-mode run.")
+@click.option(
+    "--progress/--no-progress",
+    default=None,
+    help="Progress bar on stderr [default: when stderr is a terminal].",
+)
+@handle_errors
+def run_cmd(
+    family, n, seed, db, workers, scheduler, trial_timeout, paper_mode, progress
+):
+    """Run trials 0..N-1 of a study into DB (resumes; a larger N extends).
+
+    Finished trials are skipped, so rerunning the same command resumes a
+    killed run and a larger --n extends the study.  A database made with
+    another family, parameters, seed, options or schema is refused (exit 2).
+    Ctrl-C stops cleanly; every finished trial is kept.
+
+    \b
+    Example:
+      swarmlink study run --family paper-small --n 1000 --seed 1 --db ps.db
+      swarmlink study run --family tiny --n 200 --db t.db --scheduler tcp://10.0.0.5:8786
+    """
+    from .execute import run_study
+
+    if workers is not None and scheduler is not None:
+        raise BadInput("--workers: not with --scheduler")
+    if progress is None:
+        progress = sys.stderr.isatty()
+    options = {"paper_mode": True} if paper_mode else {}
+    try:
+        r = run_study(
+            db,
+            _family(family),
+            n,
+            seed,
+            workers=workers,
+            scheduler=scheduler,
+            options=options,
+            trial_timeout=trial_timeout,
+            progress=progress,
+        )
+    except StudyMismatch as exc:
+        raise BadInput(str(exc)) from None
+    state = "interrupted" if r.interrupted else "done"
+    click.echo(
+        f"{state}: {r.written} trials written ({r.errors} errors), {r.skipped} already "
+        f"there, {r.total}/{n} in {db} ({r.seconds:.1f} s)"
+    )
+    if r.interrupted:
+        sys.exit(130)
+
+
+@study.command("report")
+@click.argument(
+    "dbs", nargs=-1, required=True, type=click.Path(path_type=Path), metavar="DB..."
+)
+@click.option(
+    "--json", "as_json", is_flag=True, help="Print one JSON object on stdout."
+)
+@click.option(
+    "--plots",
+    type=click.Path(path_type=Path),
+    default=None,
+    metavar="DIR",
+    help="Write outcome and margin plots (PNG) to DIR.",
+)
+@handle_errors
+def report_cmd(dbs, as_json, plots):
+    """Summarise studies: verdicts, failure rates with exact 99% bounds, splits.
+
+    \b
+    Example:
+      swarmlink study report ps.db --plots figs/
+      swarmlink study report ps.db pl.db --json
+    """
+    from .report import format_report, report_plots, study_report
+
+    try:
+        rep = study_report(*dbs)
+        paths = report_plots(dbs, plots) if plots is not None else []
+    except StudyMismatch as exc:
+        raise BadInput(str(exc)) from None
+    if as_json:
+        emit_json(rep)
+    else:
+        click.echo(format_report(rep))
+    for p in paths:
+        click.echo(f"wrote {p}", err=True)
+
+
+@study.command("sample")
+@_family_option
+@_seed_option
+@click.option(
+    "--index", type=click.IntRange(min=0), required=True, help="Scenario index."
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Scenario file to write (JSON).",
+)
+@handle_errors
+def sample_cmd(family, seed, index, output):
+    """Write scenario INDEX of a study (byte for byte the same every time).
+
+    \b
+    Example:
+      swarmlink study sample --family paper-small --seed 1 --index 17 -o s17.json
+      swarmlink check s17.json --simulate
+    """
+    try:
+        s = sample_scenario(_family(family), seed, index)
+    except SamplingError as exc:
+        raise BadInput(f"--family: {exc}") from None
+    try:
+        save_scenario(s, output)
+    except (OSError, ValueError) as exc:
+        raise BadInput(f"--output: {exc}") from None
+    click.echo(f"wrote {output}")
+
+
+@study.command("counterexamples")
+@click.argument("db", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True, metavar="DIR")
+@handle_errors
+def counterexamples_cmd(db, out):
+    """Write every confirmed counterexample of DB: scenario, figure, animation.
+
+    \b
+    Example:
+      swarmlink study counterexamples ps.db --out cex/
+    """
+    from .artefacts import write_counterexamples
+
+    try:
+        written = write_counterexamples(db, out)
+    except StudyMismatch as exc:
+        raise BadInput(str(exc)) from None
+    for item in written:
+        click.echo(f"trial {item['trial']}: {' '.join(str(p) for p in item['files'])}")
+    click.echo(f"{len(written)} confirmed counterexample(s) written to {out}")
+
+
+@study.command("search")
+@_family_option
+@click.option(
+    "--budget", type=click.IntRange(min=1), required=True, help="Trials to sample."
+)
+@_seed_option
+@click.option("--out", type=click.Path(path_type=Path), required=True, metavar="DIR")
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Local worker processes for the sampling [default: all cores].",
+)
+@handle_errors
+def search_cmd(family, budget, seed, out, workers):
+    """Look for confirmed counterexamples and shrink each to a minimal one.
+
+    Runs BUDGET trials (a resumable study in DIR/search.db), then shrinks
+    every covered, confirmed counterexample: fewest robots, links and
+    obstacles, then simplest coordinates, each step re-checked.  Writes
+    DIR/trial-I.json and DIR/trial-I-minimal.json and prints the replay
+    command.  Exit 0 when one was found, 3 when none.
+
+    \b
+    Example:
+      swarmlink study search --family gauntlet --budget 500 --out found/
+    """
+    from .artefacts import search
+
+    found = search(
+        _family(family),
+        budget,
+        seed,
+        out,
+        workers=workers,
+        progress=sys.stderr.isatty(),
+    )
+    for f in found:
+        click.echo(
+            f"trial {f['trial']}: {f['robots']} robots, {f['links']} links, "
+            f"{f['obstacles']} obstacles after {f['steps']} shrink steps"
+        )
+        click.echo(f"  replay: swarmlink check {f['minimal']} --simulate")
+    if not found:
+        click.echo(f"no confirmed counterexample in {budget} trials")
+        sys.exit(EXIT_FINDING)

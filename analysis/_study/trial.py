@@ -1,0 +1,212 @@
+"""Trial functions: what a study records for one scenario.
+
+A trial function is ``trial(scenario, options) -> dict`` of ``trials``
+columns plus ``"links"``, a list of ``links`` rows.  It must be a
+module-level function (workers receive it pickled by name) and deterministic:
+the same scenario gives the same row on any worker.
+
+* :func:`conjecture_trial` (the default) - the feasibility report, a
+  margin-mode simulation and, for a candidate counterexample, the ``dt/2``
+  rerun that confirms or dismisses it.
+* :func:`null_trial` - no analysis, for tests and for measuring the study's
+  own overhead; ``options`` can make it sleep, fail, crash or hang.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections import Counter
+from typing import Any
+
+__all__ = ["conjecture_trial", "null_trial", "link_failures"]
+
+
+def null_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
+    """A trial that analyses nothing (tests, overhead benchmark).
+
+    ``options`` keys: ``sleep`` (seconds), and ``fail_robots``,
+    ``crash_robots``, ``hang_robots``: for scenarios with that many robots,
+    raise ``ValueError``, kill the process (``os._exit(3)``) or sleep for an
+    hour.
+
+    Examples
+    --------
+    >>> from analysis.families import sample_scenario
+    >>> s = sample_scenario("tiny", 0, 0)
+    >>> r = null_trial(s, {})
+    >>> r["verdict"], len(r["links"]) == len(s.links)
+    ('open', True)
+    """
+    n = scenario.n_robots
+    if options.get("sleep"):
+        time.sleep(float(options["sleep"]))
+    if options.get("fail_robots") == n:
+        raise ValueError(f"planted failure ({n} robots)")
+    if options.get("crash_robots") == n:
+        os._exit(3)
+    if options.get("hang_robots") == n:
+        time.sleep(3600)
+    x = float(scenario.starts.sum())
+    return {
+        "verdict": "open",
+        "outcome": "success",
+        "min_range_margin": x,
+        "links": [
+            {"link": k, "i": i, "j": j, "covered": False, "failed": False}
+            for k, (i, j) in enumerate(scenario.links)
+        ],
+    }
+
+
+def _status(x: Any) -> Any:
+    return getattr(x, "value", x)
+
+
+def link_failures(scenario, result) -> list[dict[str, Any]]:
+    """Per desired link: lost, both robots reached, failed.
+
+    ``result`` is an :class:`analysis.SimulationResult`.  A link failed when
+    it was lost, an ``infeasible_direction`` event names it (or, without a
+    link, one of its robots), or one of its robots did not reach its goal:
+    the conjecture's conclusion for that link is false.
+    """
+    lost: set[tuple[int, int]] = set()
+    infeasible: set[tuple[int, int]] = set()
+    robots_infeasible: set[int] = set()
+    for e in result.events:
+        if e.kind == "link_lost" and e.link is not None:
+            lost.add((min(e.link), max(e.link)))
+        elif e.kind == "infeasible_direction":
+            if e.link is not None:
+                infeasible.add((min(e.link), max(e.link)))
+            else:
+                robots_infeasible.update(int(r) for r in e.robots)
+    reached = [bool(x) for x in result.reached]
+    out = []
+    for i, j in scenario.links:
+        is_lost = (i, j) in lost
+        inf = (i, j) in infeasible or bool({i, j} & robots_infeasible)
+        both = reached[i] and reached[j]
+        out.append(
+            {
+                "lost": is_lost,
+                "both_reached": both,
+                "failed": is_lost or inf or not both,
+            }
+        )
+    return out
+
+
+def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
+    """The default trial: report, margin-mode run, dt/2 confirmation.
+
+    Records the feasibility report (verdict, reasons, every check's status,
+    per link its hypotheses and ``covered``) and a margin-mode simulation
+    (outcome, event counts, minimum margins, shortened steps, ``same_side``,
+    per link lost / both reached / failed).  The run and its confirmation
+    are exactly those of ``swarmlink check --simulate``: a run that does not
+    succeed, or logs an ``infeasible_direction`` on a covered link, makes a
+    ``covered`` (here also an ``open``) trial a *candidate*; it is rerun at
+    ``dt/2`` with a ten times tighter tolerance and is *confirmed* when the
+    rerun fails too (otherwise a discretisation artefact).  With
+    ``options["paper_mode"]`` a paper-mode run's outcome is recorded too.
+    """
+    import analysis
+    from analysis._check_simulate import _covered_links, _run
+
+    t0 = time.perf_counter()
+    rep = analysis.feasibility_report(scenario)
+    t1 = time.perf_counter()
+    checks = {c.name: _status(c.status) for c in rep.checks}
+    row: dict[str, Any] = {
+        "verdict": _status(rep.verdict),
+        "reasons": [str(r) for r in rep.reasons],
+        "checks": checks,
+        "flow_same_side": checks.get("flow_same_side"),
+        "covered_links": sum(bool(lk.get("covered")) for lk in rep.links),
+        "report_seconds": t1 - t0,
+    }
+    by_pair = {(int(lk["i"]), int(lk["j"])): lk for lk in rep.links}
+    links: list[dict[str, Any]] = []
+    for k, (i, j) in enumerate(scenario.links):
+        lk = by_pair.get((i, j), {})
+        hyp = {
+            str(name): _status(v)
+            for name, v in lk.items()
+            if name not in ("i", "j", "covered")
+        }
+        links.append(
+            {
+                "link": k,
+                "i": i,
+                "j": j,
+                "covered": None if not lk else bool(lk.get("covered")),
+                "hypotheses": hyp,
+                "flow_same_side": hyp.get("flow_same_side"),
+            }
+        )
+    covered = _covered_links(rep)
+    try:
+        first, res = _run(analysis.simulate, scenario, "run", covered)
+    except analysis.LinksBrokenAtStart:
+        row["simulate_seconds"] = time.perf_counter() - t1
+        row["outcome"] = "broken_at_start"
+        return {**row, "links": links}
+    t2 = time.perf_counter()
+    row["simulate_seconds"] = t2 - t1
+    row.update(_sim_columns(res))
+    row["infeasible_on_covered"] = first["infeasible_on_covered"]
+    per_link = link_failures(scenario, res)
+    same = list(res.same_side)
+    for k, lk in enumerate(links):
+        lk.update(per_link[k])
+        lk.update(
+            min_range_margin=float(res.min_range_margin[k]),
+            min_los_margin=float(res.min_los_margin[k]),
+            active_count=int(res.active_counts[k]),
+            infeasible_count=int(res.infeasible_counts[k]),
+            same_side=None if same[k] is None else bool(same[k]),
+        )
+    failed = first["outcome"] != "success" or bool(first["infeasible_on_covered"])
+    candidate = row["verdict"] in ("covered", "open") and failed
+    row["candidate"] = candidate
+    if candidate:
+        kw: dict[str, Any] = {"dt": first["dt"] / 2}
+        if first["tol"] == first["tol"]:  # not NaN
+            kw["tol"] = first["tol"] / 10
+        second, rerun = _run(analysis.simulate, scenario, "rerun", covered, **kw)
+        row["rerun_seconds"] = time.perf_counter() - t2
+        row["rerun_outcome"] = second["outcome"]
+        row["confirmed"] = second["outcome"] != "success" or bool(
+            second["infeasible_on_covered"]
+        )
+        again = link_failures(scenario, rerun)
+        for k, lk in enumerate(links):
+            lk["rerun_failed"] = again[k]["failed"]
+            lk["confirmed"] = bool(lk["failed"] and again[k]["failed"])
+    if options.get("paper_mode"):
+        t3 = time.perf_counter()
+        try:
+            row["paper_outcome"] = analysis.simulate(scenario, mode="paper").outcome
+        except analysis.LinksBrokenAtStart:
+            row["paper_outcome"] = "broken_at_start"
+        row["paper_seconds"] = time.perf_counter() - t3
+    return {**row, "links": links}
+
+
+def _sim_columns(res) -> dict[str, Any]:
+    rm = [float(x) for x in res.min_range_margin]
+    lm = [float(x) for x in res.min_los_margin]
+    return {
+        "outcome": res.outcome,
+        "sim_time": float(res.times[-1]) if len(res.times) else 0.0,
+        "reached": int(sum(bool(x) for x in res.reached)),
+        "event_counts": dict(sorted(Counter(e.kind for e in res.events).items())),
+        "min_range_margin": min(rm) if rm else None,
+        "min_los_margin": min(lm) if lm else None,
+        "min_robot_distance": float(res.min_robot_distance),
+        "shortened_steps": int(res.shortened_steps),
+        "infeasible_steps": int(sum(int(x) for x in res.infeasible_counts)),
+        "same_side": [None if x is None else bool(x) for x in res.same_side],
+    }
