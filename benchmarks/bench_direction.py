@@ -84,13 +84,13 @@ def main() -> int:
         answers = [lp_one(V[r]) for r in sub]
         per = min(per, (time.perf_counter() - t0) / len(sub))
     lp_total = per * N_ROBOTS
-    # agreement on the subset (the LP's t* is > 0 in an open half-plane and
-    # 0 both on the boundary and when infeasible, so only one way is exact)
+    # agreement on the subset: the LP's t* is > 0 in an open half-plane and 0
+    # (u = 0) otherwise; random sets lie on a half-plane's boundary with
+    # probability 0, so feasible <=> t* > 1e-9 here
     u = out["paper"][sub]
     ours = ~np.isnan(u[:, 0])
     t = np.array([a[0] for a in answers])
-    assert np.all(t[~ours] <= 1e-9), "linprog found an open half-plane we missed"
-    assert np.all(ours[t > 1e-9]), "feasible by linprog, None from us"
+    assert np.array_equal(ours, t > 1e-9), "feasibility differs from linprog"
     W = V[sub] / np.hypot(V[sub, :, 0], V[sub, :, 1])[..., None]
     worst = np.min(np.einsum("rpk,rk->rp", W[ours], u[ours]))
     assert worst >= -1e-12, worst
