@@ -3,8 +3,8 @@
 Private helper of :mod:`analysis.report`.  The run uses margin mode with the
 scenario's method and coupling.  A ``covered`` problem whose run does not end
 in ``success``, or logs an ``infeasible_direction`` on a covered link, is a
-*candidate* counterexample; it is rerun at ``dt / 2`` (and a ten times
-tighter event tolerance).  Only when the rerun fails too is it a confirmed
+*candidate* counterexample; it is rerun at ``dt / 2`` (the simulator
+certifies each step exactly, so dt is the one discretisation parameter).  Only when the rerun fails too is it a confirmed
 counterexample; otherwise it is reported as a discretisation artefact.
 """
 
@@ -27,14 +27,25 @@ def _infeasible_on(result, covered: set[tuple[int, int]]) -> list[list[int]]:
     for e in result.events:
         if e.kind != "infeasible_direction":
             continue
+        detail = e.detail or {}
         if e.link is not None:
-            link = (min(e.link), max(e.link))
-            if link in covered:
-                hit.add(link)
+            cand = [tuple(e.link)]
+        elif "links" in detail:  # the robot's active links at that tick
+            cand = [tuple(x) for x in detail["links"]]
         else:
-            robots = set(e.robots)
-            hit.update(lk for lk in covered if robots & set(lk))
+            cand = [lk for lk in covered if set(e.robots) & set(lk)]
+        for a, b in cand:
+            if (min(a, b), max(a, b)) in covered:
+                hit.add((min(a, b), max(a, b)))
     return [list(lk) for lk in sorted(hit)]
+
+
+def _failure(run: dict[str, Any]) -> str:
+    parts = [] if run["outcome"] == "success" else [f"outcome {run['outcome']}"]
+    if run["infeasible_on_covered"]:
+        n = len(run["infeasible_on_covered"])
+        parts.append(f"infeasible_direction on {n} covered link{'s' * (n != 1)}")
+    return " and ".join(parts) or "none"
 
 
 def _run(simulate, s, label: str, covered, **kw) -> tuple[dict[str, Any], Any]:
@@ -43,7 +54,7 @@ def _run(simulate, s, label: str, covered, **kw) -> tuple[dict[str, Any], Any]:
     run = {
         "label": label,
         "dt": float(opts.get("dt", kw.get("dt") or s.control.dt)),
-        "tol": float(opts.get("tol", kw.get("tol") or float("nan"))),
+        "goal_tolerance": opts.get("goal_tolerance"),
         "outcome": res.outcome,
         "infeasible_on_covered": _infeasible_on(res, covered),
         "summary": res.summary(),
@@ -78,21 +89,21 @@ def attach_simulation(report, s) -> None:
         sim["note"] = "the run agrees with the conjecture (success)"
         return
     sim["candidate"] = True
-    kw: dict[str, Any] = {"dt": first["dt"] / 2}
-    if first["tol"] == first["tol"]:  # not NaN
-        kw["tol"] = first["tol"] / 10
-    second, _ = _run(simulate, s, "rerun at dt/2", covered, **kw)
+    # The simulator certifies every step exactly (closed-form link events),
+    # so the one discretisation parameter to refine is the tick dt.
+    second, _ = _run(simulate, s, "rerun at dt/2", covered, dt=first["dt"] / 2)
     sim["runs"].append(second)
     if second["outcome"] != "success" or second["infeasible_on_covered"]:
         sim["confirmed"] = True
         report.counterexample = True
         sim["note"] = (
-            "COUNTEREXAMPLE to the conjecture: covered, yet both runs fail "
-            f"({first['outcome']}, {second['outcome']})"
+            "COUNTEREXAMPLE to the conjecture: covered, yet both runs fail ("
+            + "; ".join(f"{r['label']}: {_failure(r)}" for r in (first, second))
+            + ")"
         )
     else:
         sim["artefact"] = True
         sim["note"] = (
-            f"discretisation artefact: the run ended in {first['outcome']}, "
-            "the rerun at dt/2 succeeds"
+            f"discretisation artefact: the run fails ({_failure(first)}), "
+            "the rerun at dt/2 does not"
         )

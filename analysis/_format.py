@@ -20,22 +20,17 @@ def _link_line(lk: dict[str, Any]) -> str:
     return f"{lk['i']:>5} {lk['j']:>4}  {cells}  {'yes' if lk['covered'] else 'NO'}"
 
 
-def _simulation_lines(sim: dict[str, Any], cx: bool | None) -> list[str]:
+def _simulation_lines(sim: dict[str, Any]) -> list[str]:
     out = ["", "simulation (margin mode):"]
     for run in sim.get("runs", []):
         out.append(
             f"  {run['label']}: outcome {run['outcome']} "
-            f"(dt {run['dt']:g}, tol {run['tol']:g}); "
+            f"(dt {run['dt']:g}); "
             f"infeasible_direction on covered links: "
             f"{run['infeasible_on_covered'] or 'none'}"
         )
     if sim.get("note"):
         out.append(f"  {sim['note']}")
-    if cx:
-        out.append(
-            "  COUNTEREXAMPLE: a covered problem fails at dt and at dt/2 "
-            "(both runs above)"
-        )
     return out
 
 
@@ -95,5 +90,5 @@ def format_report(report, name: str) -> str:
     if details:
         lines += ["", "details:", *details]
     if report.simulation is not None:
-        lines += _simulation_lines(report.simulation, report.counterexample)
+        lines += _simulation_lines(report.simulation)
     return "\n".join(lines)
