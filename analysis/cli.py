@@ -316,6 +316,123 @@ def check(
         raise SystemExit(EXIT_FINDING)
 
 
+@main.command()
+@scenario_argument
+@click.option(
+    "--out",
+    "out_file",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Save the run: .json (swarmlink.run/1) or .npz.",
+)
+@click.option(
+    "--plot",
+    "plot_file",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Draw the trajectories with snapshots to FILE (PNG, PDF, SVG).",
+)
+@click.option(
+    "--animate",
+    "anim_file",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Write an animation: .gif (Pillow) or .mp4 (imageio-ffmpeg).",
+)
+@click.option("--mode", type=click.Choice(["margin", "paper"]), default=None)
+@click.option("--method", type=click.Choice(["paper", "goal_closest"]), default=None)
+@click.option(
+    "--coupling", type=click.Choice(["cooperative", "one_sided"]), default=None
+)
+@click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=None)
+@click.option(
+    "--max-time", "max_time", type=click.FloatRange(min=0, min_open=True), default=None
+)
+@json_option
+@handle_errors
+def simulate(
+    scenario: Path,
+    out_file: Path | None,
+    plot_file: Path | None,
+    anim_file: Path | None,
+    mode: str | None,
+    method: str | None,
+    coupling: str | None,
+    dt: float | None,
+    max_time: float | None,
+    as_json: bool,
+) -> None:
+    """Simulate SCENARIO with the certified control law.
+
+    Prints the outcome, the simulated time, events by kind, the minimum
+    margins and the number of shortened steps (--json: one object).  Options
+    override the scenario's control keys.  Sphere worlds only.
+
+    \b
+    Exit status:
+      0  outcome success
+      3  any other outcome (link_lost, blocked, stalled, timeout), or a
+         link of G* that does not hold at the start (one line names it)
+      2  bad input or usage (e.g. a polygon obstacle)
+
+    \b
+    Example:
+      swarmlink simulate examples/fig7.json --plot run.png --animate run.gif
+      swarmlink simulate examples/fig8.json --mode paper --json
+    """
+    from .simulate import LinksBrokenAtStart
+    from .simulate import simulate as run_simulation
+
+    s = load(scenario)
+    try:
+        r = run_simulation(
+            s,
+            mode=mode,
+            method=method,
+            coupling=coupling,
+            dt=dt,
+            max_time=max_time,
+            progress=True,
+        )
+    except LinksBrokenAtStart as exc:
+        click.echo(f"Error: {one_line(str(exc))}", err=True)
+        raise SystemExit(EXIT_FINDING) from None
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    _write_outputs(r, s, out_file, plot_file, anim_file)
+    if as_json:
+        emit_json(r.summary())
+    else:
+        click.echo(r.format(scenario.name))
+    if r.outcome != "success":
+        raise SystemExit(EXIT_FINDING)
+
+
+def _write_outputs(r: Any, s: Scenario, out_file, plot_file, anim_file) -> None:
+    """Save a run, its plot and its animation (a bad path: exit 2)."""
+    try:
+        if out_file is not None:
+            r.save(out_file)
+        if plot_file is not None or anim_file is not None:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+
+            from .plot import animate, plot_run
+
+            if plot_file is not None:
+                ax = plot_run(r, s)
+                try:
+                    ax.figure.savefig(plot_file, dpi=130, bbox_inches="tight")
+                finally:
+                    plt.close(ax.figure)
+            if anim_file is not None:
+                animate(r, s, anim_file)
+    except (OSError, ValueError) as exc:
+        raise BadInput(f"output: {exc}") from None
+
+
 def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
     """Draw :func:`analysis.plot.plot_report` to ``path`` (bad path: exit 2)."""
     import matplotlib
@@ -334,6 +451,5 @@ def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
         plt.close(ax.figure)
 
 
-from ._study.cli import study as _study  # noqa: E402  (needs the helpers above)
-
-main.add_command(_study)
+# registers ``swarmlink study`` on ``main`` (it needs the helpers above)
+from ._study import cli as _study_cli  # noqa: E402, F401

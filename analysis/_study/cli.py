@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..cli import EXIT_FINDING, BadInput, emit_json, handle_errors
+from ..cli import EXIT_FINDING, BadInput, emit_json, handle_errors, main
 from ..families import FAMILIES, SamplingError, get_family, sample_scenario
 from ..scenario import save_scenario
 from .storage import StudyMismatch
@@ -266,3 +266,6 @@ def search_cmd(family, budget, seed, out, workers):
     if not found:
         click.echo(f"no confirmed counterexample in {budget} trials")
         sys.exit(EXIT_FINDING)
+
+
+main.add_command(study)

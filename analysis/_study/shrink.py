@@ -91,6 +91,18 @@ def remove_obstacle(s: Scenario, o: int) -> Scenario | None:
     return _build(s, world=SphereWorld(s.world.boundary, obs))
 
 
+def _guard(
+    fn: Callable[[float], Scenario | None],
+) -> Callable[[float], Scenario | None]:
+    def wrapped(x: float) -> Scenario | None:
+        try:
+            return fn(x)
+        except (ScenarioError, InvalidWorldError, ValueError):
+            return None
+
+    return wrapped
+
+
 def _numbers(
     s: Scenario,
 ) -> Iterator[tuple[str, float, Callable[[float], Scenario | None]]]:
@@ -106,14 +118,18 @@ def _numbers(
                 obs[o] = Disk(c, obs[o].radius)
                 return _build(s, world=SphereWorld(w.boundary, obs))
 
-            yield f"obstacles[{o}].center[{axis}]", float(ob.center[axis]), with_c
+            yield (
+                f"obstacles[{o}].center[{axis}]",
+                float(ob.center[axis]),
+                _guard(with_c),
+            )
 
         def with_r(x, o=o):
             obs = list(w.obstacles)
             obs[o] = Disk(obs[o].center, x)
             return _build(s, world=SphereWorld(w.boundary, obs))
 
-        yield f"obstacles[{o}].radius", float(ob.radius), with_r
+        yield f"obstacles[{o}].radius", float(ob.radius), _guard(with_r)
     for name, arr in (("start", s.starts), ("goal", s.goals)):
         for i in range(s.n_robots):
             for axis in (0, 1):
@@ -123,7 +139,7 @@ def _numbers(
                     a[i, axis] = x
                     return _build(s, **{name + "s": a})
 
-                yield f"robots[{i}].{name}[{axis}]", float(arr[i, axis]), with_p
+                yield f"robots[{i}].{name}[{axis}]", float(arr[i, axis]), _guard(with_p)
     yield "rho_max", float(s.rho_max), lambda x: _build(s, rho_max=x)
 
 

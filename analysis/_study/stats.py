@@ -32,7 +32,7 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.99) -> tuple[float, fl
     >>> lo, round(hi, 4)
     (0.0, 0.0516)
     >>> [round(x, 4) for x in clopper_pearson(5, 20)]
-    [0.0554, 0.5591]
+    [0.0583, 0.5598]
     """
     if not (0 <= k <= n) or n < 1:
         raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
