@@ -11,3 +11,7 @@ __all__: list[str] = []
 from ._plot_report import plot_navfn, plot_report, plot_scenario  # noqa: E402
 
 __all__ += ["plot_scenario", "plot_navfn", "plot_report"]
+
+from ._plot_run import animate, plot_run  # noqa: E402
+
+__all__ += ["plot_run", "animate"]

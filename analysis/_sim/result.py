@@ -310,6 +310,42 @@ class SimulationResult:
             }
         )
 
+    def format(self, name: str = "run") -> str:
+        """Short human-readable summary (what ``swarmlink simulate`` prints).
+
+        Examples
+        --------
+        >>> print(SimulationResult.empty(1, []).format("x"))  # doctest: +ELLIPSIS
+        x: timeout after 0 s (0 steps): max_time was reached first
+        ...
+        """
+        s = self.summary()
+        ev = ", ".join(f"{k} {v}" for k, v in s["events"].items()) or "none"
+        lines = [
+            f"{name}: {s['outcome']} after {s['time']:g} s ({s['steps']} steps): "
+            f"{s['message']}",
+            f"robots at their goals: {s['reached']} of {s['n_robots']}; "
+            f"links of G* kept throughout: "
+            f"{'yes' if s['all_links_kept'] else 'NO'} ({s['n_links']} links)",
+            f"events: {ev}",
+            f"min range margin {s['min_range_margin']}, min LOS margin "
+            f"{s['min_los_margin']}, min robot distance {s['min_robot_distance']}",
+            f"steps shortened: {s['shortened_steps']}; ticks without an "
+            f"admissible direction (robot-ticks): {s['infeasible_ticks']}",
+            f"options: mode {s['options'].get('mode')}, method "
+            f"{s['options'].get('method')}, coupling {s['options'].get('coupling')}",
+        ]
+        ll = self.link_lost_summary
+        if ll:
+            dv = ll["deepest_violation"]
+            lines.append(
+                f"links lost: {ll['links_lost']}; deepest violation {dv['depth']:.4g} "
+                f"({dv['kind']}, link {dv['link']}); time in violation "
+                f"{ll['time_in_violation']:.4g} s; every link came back: "
+                f"{'yes' if ll['all_restored'] else 'no'}"
+            )
+        return "\n".join(lines)
+
     # ------------------------------------------------------------------ IO
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict in schema ``swarmlink.run/1``."""
