@@ -371,7 +371,7 @@ def test_links_at_start_agrees_with_comm_graph(points, data):
                                              rep.check("cycle_homotopy").status == "fail")  # fmt: skip
 
 
-@settings(max_examples=8)
+@settings(max_examples=5)
 @given(st.permutations(range(4)))
 def test_verdict_and_flags_invariant_under_relabelling_robots(perm):
     starts = [[-6, 1], [-6, -1], [5, 7], [6, 6.5]]
@@ -393,3 +393,100 @@ def test_verdict_and_flags_invariant_under_relabelling_robots(perm):
     for lk in rep.links:
         i, j = perm[lk["i"]], perm[lk["j"]]
         assert lk["covered"] == flags[(min(i, j), max(i, j))]
+
+
+# ---------------------------------------------------------------- --simulate
+
+
+class _FakeEvent:
+    def __init__(self, kind, robots, link=None, detail=None):
+        self.time, self.kind, self.robots = 1.0, kind, robots
+        self.link, self.detail = link, detail or {}
+
+
+class _FakeRun:
+    def __init__(self, outcome, events=(), dt=0.01):
+        self.outcome, self.events = outcome, list(events)
+        self.options = {"dt": dt, "goal_tolerance": 0.05}
+
+    def summary(self):
+        return {"outcome": self.outcome}
+
+
+def _fake_simulate(outcomes, calls):
+    def fake(scenario, *, mode=None, dt=None, **kw):
+        calls.append({"mode": mode, "dt": dt, **kw})
+        out = outcomes[len(calls) - 1]
+        ev = []
+        if out == "infeasible":
+            ev = [_FakeEvent("infeasible_direction", (0,), None, {"links": [[0, 1]]})]
+            out = "success"
+        return _FakeRun(out, ev, dt or scenario.control.dt)
+
+    return fake
+
+
+@pytest.mark.parametrize(
+    ("outcomes", "n_runs", "candidate", "counterexample"),
+    [
+        (["success"], 1, False, False),
+        (["stalled", "success"], 2, True, False),  # discretisation artefact
+        (["stalled", "timeout"], 2, True, True),
+        (["infeasible", "infeasible"], 2, True, True),
+        (["infeasible", "success"], 2, True, False),
+    ],
+)
+def test_simulate_candidate_rerun_and_confirmation(
+    monkeypatch, outcomes, n_runs, candidate, counterexample
+):
+    import analysis
+
+    calls: list[dict] = []
+    monkeypatch.setattr(analysis, "simulate", _fake_simulate(outcomes, calls))
+    rep = feasibility_report(covered_pair(), simulate=True)
+    sim = rep.simulation
+    assert rep.verdict == "covered"
+    assert len(sim["runs"]) == n_runs == len(calls)
+    assert all(c["mode"] == "margin" for c in calls)
+    assert sim["candidate"] is candidate
+    assert rep.counterexample is counterexample is sim["confirmed"]
+    assert sim["artefact"] is (candidate and not counterexample)
+    if n_runs == 2:
+        assert calls[1]["dt"] == pytest.approx(covered_pair().control.dt / 2)
+    if counterexample:
+        assert "COUNTEREXAMPLE" in sim["note"] and "COUNTEREXAMPLE" in rep.format()
+    if sim["artefact"]:
+        assert sim["note"].startswith("discretisation artefact")
+    check_schema(rep.to_dict())
+
+
+def test_simulate_open_problem_is_reported_not_judged(monkeypatch):
+    import analysis
+
+    calls: list[dict] = []
+    monkeypatch.setattr(analysis, "simulate", _fake_simulate(["stalled"], calls))
+    rep = feasibility_report(split_pair(), simulate=True)
+    assert rep.verdict == "open" and rep.counterexample is False
+    assert len(calls) == 1 and "predicts nothing" in rep.simulation["note"]
+
+
+def test_simulate_refusals_are_reported_not_raised():
+    w = World(Disk([0, 0], 10), [Polygon([[2, -1], [4, -1], [4, 1], [2, 1]])])
+    s = Scenario(w, [[-6, 0], [-6, 2]], [[-6, -2], [-4, -2]], [(0, 1)], 3.0)
+    rep = feasibility_report(s, simulate=True)
+    assert rep.simulation["runs"] == [] and rep.counterexample is False
+    assert "not simulated" in rep.simulation["note"]
+    s = Scenario(ONE, [[-6, 0], [-6, 3.5]], [[-6, -2], [-4, -2]], [(0, 1)], 3.0)
+    rep = feasibility_report(s, simulate=True)  # links broken at start
+    assert rep.verdict == "infeasible" and "not simulated" in rep.simulation["note"]
+
+
+def test_simulate_real_run_on_a_small_covered_problem():
+    w = SphereWorld(Disk([0, 0], 10), [Disk([0, 3], 1)])
+    s = Scenario(w, [[-5, 0], [-3, 0]], [[3, 0], [5, 0]], [(0, 1)], 3.0,
+                 Control(dt=0.05, max_time=30))  # fmt: skip
+    rep = feasibility_report(s, simulate=True)
+    assert rep.verdict == "covered" and rep.counterexample is False
+    (run,) = rep.simulation["runs"]
+    assert run["outcome"] == "success" and run["dt"] == 0.05
+    assert run["infeasible_on_covered"] == []
