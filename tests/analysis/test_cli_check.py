@@ -212,3 +212,22 @@ def test_directory_and_bad_toml_are_bad_input(tmp_path):
     t.write_text("schema = [", encoding="utf-8")
     r = run("check", t)
     assert r.exit_code == 2 and r.stderr.startswith("Error: file: ")
+
+
+def test_confirmed_counterexample_exits_4(monkeypatch):
+    import analysis
+
+    class Run:
+        outcome, events = "stalled", []
+        options = {"dt": 0.01, "goal_tolerance": 0.05}
+
+        def summary(self):
+            return {"outcome": "stalled"}
+
+    monkeypatch.setattr(analysis, "simulate", lambda s, **kw: Run())
+    r = run("check", EXAMPLES / "fig7.json", "--simulate", "--json")
+    assert r.exit_code == 4, r.output
+    out = json.loads(r.stdout)
+    assert out["counterexample"] is True and len(out["simulation"]["runs"]) == 2
+    text = run("check", EXAMPLES / "fig7.json", "--simulate")
+    assert text.exit_code == 4 and "COUNTEREXAMPLE" in text.stdout
