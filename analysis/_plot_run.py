@@ -159,36 +159,38 @@ def animate(
     >>> out.stat().st_size > 0
     True
     """
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     p = Path(path)
     suffix = p.suffix.lower()
-    if suffix == ".gif":
-        writer = PillowWriter(fps=fps)
-    elif suffix == ".mp4":
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"animation must be .gif or .mp4, got {p.name!r}")
+    if suffix == ".mp4":
         try:
             import imageio_ffmpeg
         except ImportError:
             raise ValueError(
                 "an .mp4 animation needs imageio-ffmpeg (pip install imageio-ffmpeg)"
             ) from None
-        plt.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        from matplotlib.animation import FFMpegWriter
-
-        writer = FFMpegWriter(fps=fps)
-    else:
-        raise ValueError(f"animation must be .gif or .mp4, got {p.name!r}")
     T = len(result.times)
     ticks = np.unique(np.linspace(0, T - 1, min(max_frames, T)).astype(int))
-    fig, ax = plt.subplots(figsize=(6.4, 6.4))
+    fig = Figure(figsize=(6.4, 6.4), dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
     _world(ax, scenario.world)
     ax.scatter(*scenario.goals.T, marker="x", color="black", s=30, zorder=3)
+    fig.tight_layout()
+    # static background drawn once; the moving artists are blitted on it
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
     trails = [
-        ax.plot([], [], color="tab:blue", lw=0.8, alpha=0.6)[0]
+        ax.plot([], [], color="tab:blue", lw=0.8, alpha=0.6, animated=True)[0]
         for _ in range(scenario.n_robots)
     ]
-    links = [ax.plot([], [], lw=1.6, zorder=4)[0] for _ in scenario.links]
+    links = [
+        ax.plot([], [], lw=1.6, zorder=4, animated=True)[0] for _ in scenario.links
+    ]
     dots = ax.scatter(
         *result.positions[0].T,
         s=36,
@@ -196,29 +198,58 @@ def animate(
         edgecolor="black",
         lw=0.5,
         zorder=5,
+        animated=True,
     )
-    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=10)
-    fig.tight_layout()
-
-    def frame(k):
+    label = ax.text(
+        0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=10, animated=True
+    )
+    frames = []
+    for k in ticks:
         P = result.positions[k]
         for i, ln in enumerate(trails):
             ln.set_data(
                 result.positions[: k + 1, i, 0], result.positions[: k + 1, i, 1]
             )
-        for (i, j), ln, st in zip(
-            scenario.links, links, link_states(result, scenario, k), strict=True
-        ):
+        states = link_states(result, scenario, k)
+        for (i, j), ln, st in zip(scenario.links, links, states, strict=True):
             ln.set_data(*P[[i, j]].T)
             ln.set_color((_KEPT, _ACTIVE, _LOST)[st])
             ln.set_linestyle("--" if st == 2 else "-")
         dots.set_offsets(P)
         label.set_text(f"t = {result.times[k]:.2f} s")
-        return [*trails, *links, dots, label]
+        canvas.restore_region(background)
+        for art in (*trails, *links, dots, label):
+            ax.draw_artist(art)
+        canvas.blit(fig.bbox)
+        frames.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
+    if suffix == ".gif":
+        from matplotlib.colors import to_rgb
+        from PIL import Image
 
-    anim = FuncAnimation(fig, frame, frames=ticks, blit=False)
-    try:
-        anim.save(p, writer=writer, dpi=dpi)
-    finally:
-        plt.close(fig)
+        # one palette for every frame: quantize a strip holding the first
+        # and last frames and swatches of the link colours, then map frames
+        # onto it without dithering (fast)
+        sw = np.zeros((8, frames[0].shape[1], 3), np.uint8)
+        for c, col in enumerate((_KEPT, _ACTIVE, _LOST, "tab:blue", "tab:red")):
+            sw[:, c * 8 : c * 8 + 8] = np.round(np.array(to_rgb(col)) * 255)
+        strip = Image.fromarray(np.concatenate([frames[0], frames[-1], sw]))
+        pal = strip.quantize(colors=64, method=Image.Quantize.MEDIANCUT)
+        imgs = [
+            Image.fromarray(f).quantize(palette=pal, dither=Image.Dither.NONE)
+            for f in frames
+        ]
+        imgs[0].save(
+            p,
+            save_all=True,
+            append_images=imgs[1:],
+            duration=int(round(1000 / fps)),
+            loop=0,
+        )
+    else:
+        h, w = frames[0].shape[:2]
+        gen = imageio_ffmpeg.write_frames(str(p), (w, h), fps=fps, macro_block_size=1)
+        gen.send(None)
+        for f in frames:
+            gen.send(np.ascontiguousarray(f))
+        gen.close()
     return p

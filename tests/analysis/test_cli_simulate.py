@@ -1,0 +1,140 @@
+"""``swarmlink simulate``: exit statuses, outputs, refusals (CliRunner + one subprocess)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from analysis import Control, Scenario, SimulationResult, save_scenario
+from analysis.cli import main
+from topo import Disk, Polygon, SphereWorld, World
+
+DISK = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def write(tmp_path, s: Scenario, name="s.json"):
+    p = tmp_path / name
+    save_scenario(s, p)
+    return p
+
+
+@pytest.fixture
+def easy(tmp_path):
+    w = SphereWorld(Disk([0, 0], 10), [Disk([0, 3], 1)])
+    s = Scenario(
+        w,
+        [[-5, 0], [-3, 0]],
+        [[3, 0], [5, 0]],
+        [(0, 1)],
+        3.0,
+        Control(dt=0.05, max_time=30),
+    )
+    return write(tmp_path, s)
+
+
+@pytest.fixture
+def deadlock(tmp_path):
+    s = Scenario(
+        DISK,
+        [[-3, 0.5], [-3, -0.5]],
+        [[3, 0.5], [3, -0.5]],
+        [(0, 1)],
+        3.0,
+        Control(dt=0.05, max_time=25, stall_window=5.0),
+    )
+    return write(tmp_path, s)
+
+
+def test_success_exits_0_and_writes_outputs(easy, tmp_path):
+    out, png, gif = tmp_path / "run.json", tmp_path / "run.png", tmp_path / "run.gif"
+    r = run("simulate", easy, "--out", out, "--plot", png, "--animate", gif)
+    assert r.exit_code == 0, r.output
+    assert r.stdout.startswith("s.json: success after")
+    assert "links of G* kept throughout: yes" in r.stdout
+    run_ = SimulationResult.load(out)
+    assert run_.outcome == "success"
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert gif.read_bytes()[:3] == b"GIF"
+
+
+def test_json_summary(easy):
+    r = run("simulate", easy, "--json", "--coupling", "one_sided")
+    assert r.exit_code == 0
+    d = json.loads(r.stdout)
+    assert d["outcome"] == "success" and d["options"]["coupling"] == "one_sided"
+    assert set(d) >= {"time", "events", "min_range_margin", "shortened_steps"}
+
+
+def test_negative_outcome_exits_3(deadlock):
+    r = run("simulate", deadlock, "--json")
+    assert r.exit_code == 3
+    assert json.loads(r.stdout)["outcome"] in ("stalled", "blocked")
+
+
+def test_paper_mode_link_lost_exits_3(tmp_path):
+    w = SphereWorld(Disk([0, 0], 20))
+    s = Scenario(
+        w,
+        [[0, 0], [2.5, 0]],
+        [[4.33, 2.5], [5.5, 0]],
+        [(0, 1)],
+        3.0,
+        Control(dt=0.05, max_time=25),
+    )
+    r = run("simulate", write(tmp_path, s), "--mode", "paper")
+    assert r.exit_code == 3
+    assert "link_lost" in r.stdout and "deepest violation" in r.stdout
+
+
+def test_links_broken_at_start_exit_3_one_line(tmp_path):
+    s = Scenario(DISK, [[-3, 0], [3, 0]], [[-3, 2], [3, 2]], [(0, 1)], 8.0)
+    r = run("simulate", write(tmp_path, s))
+    assert r.exit_code == 3
+    assert r.stdout == ""
+    assert r.stderr == (
+        "Error: link (0, 1) does not hold at the start: no line of sight\n"
+    )
+
+
+def test_polygon_world_exit_2_one_line(tmp_path):
+    w = World(Disk([0, 0], 10), [Polygon([[-2, -2], [-1, -2], [-1, -1]])])
+    s = Scenario(w, [[-5, 0]], [[5, 0]], [], 3.0)
+    r = run("simulate", write(tmp_path, s))
+    assert r.exit_code == 2
+    assert r.stderr == (
+        "Error: world.obstacles[0]: polygon obstacle: simulation needs a sphere world\n"
+    )
+    assert "Traceback" not in r.output
+
+
+def test_bad_usage_exit_2(easy, tmp_path):
+    assert run("simulate", easy, "--mode", "fast").exit_code == 2
+    assert run("simulate", tmp_path / "missing.json").exit_code == 2
+    r = run("simulate", easy, "--animate", tmp_path / "a.avi")
+    assert r.exit_code == 2 and r.stderr.startswith("Error: output:")
+
+
+def test_real_subprocess(easy):
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from analysis.cli import main; main()",
+            "simulate",
+            str(easy),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["outcome"] == "success"
