@@ -265,26 +265,85 @@ def robot_record(s: Scenario, w: NavfnWork, i: int) -> dict[str, Any]:
     return rec
 
 
+class _Edges:
+    """The edges of one function's separatrix polylines, concatenated once."""
+
+    def __init__(self, seps: list[tuple]) -> None:
+        polys, sid, bid = [], [], []
+        for i, (_, ba, bb) in enumerate(seps):
+            for j, br in enumerate((ba, bb)):
+                br = np.asarray(br, dtype=float)
+                polys.append(br)
+                sid.append(np.full(len(br) - 1, i))
+                bid.append(np.full(len(br) - 1, j))
+        self.seps = seps
+        if polys:
+            self.start = np.concatenate([p[:-1] for p in polys])
+            self.end = np.concatenate([p[1:] for p in polys])
+            self.sid, self.bid = np.concatenate(sid), np.concatenate(bid)
+
+    def crossings(self, a: np.ndarray, b: np.ndarray) -> list[tuple]:
+        """``navfn.crosses_separatrix`` of segment a-b, as ``(saddle, point,
+        branch, t)`` sorted by t (same predicates, edges concatenated once)."""
+        ab = b - a
+        if not np.any(ab != 0) or not self.seps:
+            return []
+        start, end = self.start, self.end
+        o1 = ab[0] * (start[:, 1] - a[1]) - ab[1] * (start[:, 0] - a[0])
+        o2 = ab[0] * (end[:, 1] - a[1]) - ab[1] * (end[:, 0] - a[0])
+        cand = np.flatnonzero((o1 >= 0) != (o2 >= 0))
+        if not cand.size:
+            return []
+        e = end[cand] - start[cand]
+        st = start[cand]
+        den = ab[0] * e[:, 1] - ab[1] * e[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((st[:, 0] - a[0]) * e[:, 1] - (st[:, 1] - a[1]) * e[:, 0]) / den
+        ok = (t >= 0) & (t <= 1)
+        idx, t, e, st = cand[ok], t[ok], e[ok], st[ok]
+        p1, p2 = o1[idx], o2[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = p1 / (p1 - p2)
+        pts = st + e * lam[:, None]
+        pts = np.where((p1 == 0)[:, None], st, pts)
+        pts = np.where((p2 == 0)[:, None], end[idx], pts)
+        touch = np.zeros(len(idx), bool)
+        if len(idx) > 1:  # a touch from the right at a vertex: both its edges
+            same = (np.diff(idx) == 1) & (p2[:-1] == 0) & (p1[1:] == 0)
+            same &= self.sid[idx[:-1]] == self.sid[idx[1:]]
+            same &= self.bid[idx[:-1]] == self.bid[idx[1:]]
+            touch[:-1] |= same
+            touch[1:] |= same
+        out = [
+            (self.seps[self.sid[i]][0], pts[m], int(self.bid[i]), float(t[m]))
+            for m, i in enumerate(idx)
+            if not touch[m]
+        ]
+        out.sort(key=lambda c: c[3])
+        return out
+
+
 def link_crossings(s: Scenario, w: NavfnWork) -> list[list[dict[str, Any]]]:
     """Per link: crossings of its start and goal segments with the
-    separatrices of both robots' functions."""
+    separatrices of both robots' functions (``navfn.crosses_separatrix``)."""
+    edges: dict[int, _Edges] = {}
     out = []
     for i, j in s.links:
         found = []
         for at, pos in (("start", s.starts), ("goal", s.goals)):
             for r in (i, j):
-                for c in navfn.crosses_separatrix(
-                    w.functions[r], pos[i], pos[j], seps=w.separatrices[r]
-                ):
+                if r not in edges:
+                    edges[r] = _Edges(w.separatrices[r])
+                for sad, point, branch, t in edges[r].crossings(pos[i], pos[j]):
                     found.append(
                         {
                             "segment": at,
                             "function": r,
-                            "saddle": _pt(getattr(c.saddle, "position", c.saddle)),
-                            "obstacle": c.obstacle,
-                            "branch": c.branch,
-                            "point": _pt(c.point),
-                            "t": float(c.t),
+                            "saddle": _pt(getattr(sad, "position", sad)),
+                            "obstacle": getattr(sad, "obstacle", None),
+                            "branch": branch,
+                            "point": _pt(point),
+                            "t": t,
                         }
                     )
         out.append(found)

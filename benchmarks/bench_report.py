@@ -14,6 +14,7 @@ those stages alone and an unbatched baseline of the same work (one
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -93,7 +94,7 @@ def stages(s: Scenario) -> None:
     )
 
 
-def main() -> None:
+def main() -> int:
     s8 = load_scenario(ROOT / "examples" / "fig8.json")
     rep = feasibility_report(s8)
     t8 = best_of(lambda: feasibility_report(s8), 3)
@@ -108,7 +109,10 @@ def main() -> None:
         f"covered): full report {tb:.2f} s (goal < 8 s)"
     )
     stages(big)
+    ok = t8 < 1.0 and tb < 8.0
+    print("goals met" if ok else "GOAL MISSED")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

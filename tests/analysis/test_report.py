@@ -490,3 +490,31 @@ def test_simulate_real_run_on_a_small_covered_problem():
     (run,) = rep.simulation["runs"]
     assert run["outcome"] == "success" and run["dt"] == 0.05
     assert run["infeasible_on_covered"] == []
+
+
+_SPLIT_REP: list = []
+
+
+def _split_work():
+    if not _SPLIT_REP:
+        _SPLIT_REP.append(feasibility_report(load_scenario(EXAMPLES / "fig7.json")))
+    return _SPLIT_REP[0].work
+
+
+@settings(max_examples=60)
+@given(_point, _point, st.integers(0, 4), st.booleans())
+def test_batched_crossings_equal_navfn_crosses_separatrix(a, b, r, on_vertex):
+    from analysis._evidence import _Edges
+
+    w = _split_work()
+    seps = w.separatrices[r]
+    a = np.array(a)
+    if on_vertex:  # start the segment on a polyline vertex (half-open rule)
+        a = np.asarray(seps[0][1])[len(seps[0][1]) // 2].copy()
+    b = np.array(b)
+    ref = navfn.crosses_separatrix(w.functions[r], a, b, seps=seps)
+    got = _Edges(seps).crossings(a, b)
+    assert len(got) == len(ref)
+    for (sad, point, branch, t), c in zip(got, ref, strict=True):
+        assert sad is c.saddle and branch == c.branch and t == c.t
+        assert np.array_equal(point, c.point) and sad.obstacle == c.obstacle
