@@ -78,9 +78,11 @@ def _family_of(db: StudyDB) -> tuple[Family, int]:
 
 
 def write_counterexamples(
-    db: str | os.PathLike, out: str | os.PathLike
+    db: str | os.PathLike, out: str | os.PathLike, *, figures: bool = True
 ) -> list[dict[str, Any]]:
     """Write every confirmed counterexample of study ``db`` into ``out``.
+
+    ``figures=False`` writes the scenario files only (no run, no plots).
 
     Returns
     -------
@@ -98,7 +100,8 @@ def write_counterexamples(
         stem = out / f"{family.name}-seed{seed}-trial{t}"
         path = stem.with_suffix(".json")
         save_scenario(s, path)
-        written.append({"trial": t, "files": [path, *write_figures(s, stem)]})
+        figs = write_figures(s, stem) if figures else []
+        written.append({"trial": t, "files": [path, *figs]})
     return written
 
 
@@ -111,13 +114,16 @@ def search(
     workers: int | None = None,
     progress: bool = False,
     predicate=confirmed_counterexample,
+    trial=None,
+    options: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Sample ``budget`` trials, shrink every confirmed counterexample.
 
     The trials run as a (resumable) study in ``out/search.db``.  Each
     covered, confirmed counterexample is written as ``trial-I.json`` and,
     shrunk with :func:`analysis._study.shrink.shrink` under ``predicate``,
-    as ``trial-I-minimal.json``.
+    as ``trial-I-minimal.json``.  ``trial`` and ``options`` are passed to
+    :func:`analysis.study.run_study` (default: the conjecture trial).
 
     Returns
     -------
@@ -130,7 +136,16 @@ def search(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     db = out / "search.db"
-    run_study(db, family, budget, seed, workers=workers, progress=progress)
+    run_study(
+        db,
+        family,
+        budget,
+        seed,
+        workers=workers,
+        progress=progress,
+        trial=trial,
+        options=options,
+    )
     with StudyDB(db) as store:
         trials = _confirmed_trials(store)
     found = []

@@ -201,8 +201,14 @@ def sample_cmd(family, seed, index, output):
 @study.command("counterexamples")
 @click.argument("db", type=click.Path(path_type=Path))
 @click.option("--out", type=click.Path(path_type=Path), required=True, metavar="DIR")
+@click.option(
+    "--figures/--no-figures",
+    default=True,
+    show_default=True,
+    help="Also write a figure (PNG) and an animation (GIF) of each run.",
+)
 @handle_errors
-def counterexamples_cmd(db, out):
+def counterexamples_cmd(db, out, figures):
     """Write every confirmed counterexample of DB: scenario, figure, animation.
 
     \b
@@ -212,7 +218,7 @@ def counterexamples_cmd(db, out):
     from .artefacts import write_counterexamples
 
     try:
-        written = write_counterexamples(db, out)
+        written = write_counterexamples(db, out, figures=figures)
     except StudyMismatch as exc:
         raise BadInput(str(exc)) from None
     for item in written:

@@ -26,9 +26,10 @@ def null_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     """A trial that analyses nothing (tests, overhead benchmark).
 
     ``options`` keys: ``sleep`` (seconds), and ``fail_robots``,
-    ``crash_robots``, ``hang_robots``: for scenarios with that many robots,
-    raise ``ValueError``, kill the process (``os._exit(3)``) or sleep for an
-    hour.
+    ``crash_robots``, ``hang_robots``, ``planted_robots``: for scenarios with
+    that many robots, raise ``ValueError``, kill the process
+    (``os._exit(3)``), sleep for an hour, or report a (fake) covered and
+    confirmed counterexample.
 
     Examples
     --------
@@ -48,6 +49,25 @@ def null_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     if options.get("hang_robots") == n:
         time.sleep(3600)
     x = float(scenario.starts.sum())
+    if options.get("planted_robots") == n:  # a planted confirmed counterexample
+        return {
+            "verdict": "covered",
+            "outcome": "link_lost",
+            "candidate": True,
+            "rerun_outcome": "link_lost",
+            "confirmed": True,
+            "links": [
+                {
+                    "link": k,
+                    "i": i,
+                    "j": j,
+                    "covered": True,
+                    "failed": True,
+                    "confirmed": True,
+                }
+                for k, (i, j) in enumerate(scenario.links)
+            ],
+        }
     return {
         "verdict": "open",
         "outcome": "success",
@@ -67,26 +87,23 @@ def link_failures(scenario, result) -> list[dict[str, Any]]:
     """Per desired link: lost, both robots reached, failed.
 
     ``result`` is an :class:`analysis.SimulationResult`.  A link failed when
-    it was lost, an ``infeasible_direction`` event names it (or, without a
-    link, one of its robots), or one of its robots did not reach its goal:
-    the conjecture's conclusion for that link is false.
+    it was lost, an ``infeasible_direction`` was logged on it (read as
+    ``swarmlink check --simulate`` reads it), or one of its robots did not
+    reach its goal: the conjecture's conclusion for that link is false.
     """
-    lost: set[tuple[int, int]] = set()
-    infeasible: set[tuple[int, int]] = set()
-    robots_infeasible: set[int] = set()
-    for e in result.events:
-        if e.kind == "link_lost" and e.link is not None:
-            lost.add((min(e.link), max(e.link)))
-        elif e.kind == "infeasible_direction":
-            if e.link is not None:
-                infeasible.add((min(e.link), max(e.link)))
-            else:
-                robots_infeasible.update(int(r) for r in e.robots)
+    from analysis._check_simulate import _infeasible_on
+
+    lost = {
+        (min(e.link), max(e.link))
+        for e in result.events
+        if e.kind == "link_lost" and e.link is not None
+    }
+    infeasible = {tuple(x) for x in _infeasible_on(result, set(scenario.links))}
     reached = [bool(x) for x in result.reached]
     out = []
     for i, j in scenario.links:
         is_lost = (i, j) in lost
-        inf = (i, j) in infeasible or bool({i, j} & robots_infeasible)
+        inf = (i, j) in infeasible
         both = reached[i] and reached[j]
         out.append(
             {
@@ -108,8 +125,7 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     are exactly those of ``swarmlink check --simulate``: a run that does not
     succeed, or logs an ``infeasible_direction`` on a covered link, makes a
     ``covered`` (here also an ``open``) trial a *candidate*; it is rerun at
-    ``dt/2`` with a ten times tighter tolerance and is *confirmed* when the
-    rerun fails too (otherwise a discretisation artefact).  With
+    ``dt/2`` and is *confirmed* when the rerun fails too (otherwise a discretisation artefact).  With
     ``options["paper_mode"]`` a paper-mode run's outcome is recorded too.
     """
     import analysis
@@ -131,10 +147,10 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     links: list[dict[str, Any]] = []
     for k, (i, j) in enumerate(scenario.links):
         lk = by_pair.get((i, j), {})
-        hyp = {
+        hyp = {  # the link-level check statuses ("pass"/"fail"/"skip")
             str(name): _status(v)
             for name, v in lk.items()
-            if name not in ("i", "j", "covered")
+            if name not in ("i", "j", "covered") and isinstance(_status(v), str)
         }
         links.append(
             {
@@ -172,10 +188,8 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     candidate = row["verdict"] in ("covered", "open") and failed
     row["candidate"] = candidate
     if candidate:
-        kw: dict[str, Any] = {"dt": first["dt"] / 2}
-        if first["tol"] == first["tol"]:  # not NaN
-            kw["tol"] = first["tol"] / 10
-        second, rerun = _run(analysis.simulate, scenario, "rerun", covered, **kw)
+        dt = first["dt"] / 2
+        second, rerun = _run(analysis.simulate, scenario, "rerun", covered, dt=dt)
         row["rerun_seconds"] = time.perf_counter() - t2
         row["rerun_outcome"] = second["outcome"]
         row["confirmed"] = second["outcome"] != "success" or bool(

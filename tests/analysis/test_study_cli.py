@@ -1,0 +1,166 @@
+"""``swarmlink study``: the real trial end to end, report, counterexamples, search."""
+
+from __future__ import annotations
+
+import json
+
+from click.testing import CliRunner
+
+from analysis import load_scenario
+from analysis._study import artefacts
+from analysis.cli import main
+from analysis.families import get_family, sample_scenario, scenario_hash
+from analysis.study import StudyDB, null_trial, run_study, search, write_counterexamples
+
+CHECKS = {
+    "links_at_start",
+    "links_at_goal",
+    "cycle_homotopy",
+    "cycles_trivial",
+    "graph_connected",
+    "navfn_validity",
+    "separatrix_crossing",
+    "convex_obstacles",
+    "flow_same_side",
+}
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def test_real_trial_end_to_end(tmp_path):
+    db = tmp_path / "t.db"
+    r = run(
+        "study",
+        "run",
+        "--family",
+        "tiny",
+        "--n",
+        1,
+        "--seed",
+        0,
+        "--db",
+        db,
+        "--workers",
+        1,
+    )
+    assert r.exit_code == 0, r.output
+    assert r.stdout.startswith("done: 1 trials written (0 errors), 0 already there")
+    with StudyDB(db) as store:
+        (row,) = store.trials()
+        links = store.links()
+        study = store.study()
+    s = sample_scenario("tiny", 0, 0)
+    assert study["family"] == "tiny" and study["seed"] == 0
+    assert json.loads(study["params"]) == get_family("tiny").params()
+    assert row["status"] == "ok", row["error"]
+    assert row["scenario_hash"] == scenario_hash(s)
+    assert row["verdict"] in ("covered", "open", "infeasible")
+    assert set(json.loads(row["checks"])) == CHECKS
+    assert row["outcome"] in ("success", "link_lost", "blocked", "stalled", "timeout")
+    assert row["reached"] == s.n_robots or row["outcome"] != "success"
+    assert row["simulate_seconds"] > 0 and row["report_seconds"] > 0
+    assert row["candidate"] in (0, 1)
+    assert (row["rerun_outcome"] is not None) == bool(row["candidate"])
+    assert len(links) == len(s.links) == row["n_links"]
+    for lk, (i, j) in zip(links, s.links, strict=True):
+        assert (lk["i"], lk["j"]) == (i, j)
+        hyp = json.loads(lk["hypotheses"])
+        assert {"links_at_start", "links_at_goal", "flow_same_side"} <= set(hyp)
+        assert set(hyp.values()) <= {"pass", "fail", "skip"}
+        assert lk["failed"] == (
+            bool(lk["lost"]) or not lk["both_reached"] or lk["failed"]
+        )
+    # resume: nothing to do
+    r = run("study", "run", "--family", "tiny", "--n", 1, "--seed", 0, "--db", db)
+    assert (
+        r.exit_code == 0
+        and "0 trials written" in r.stdout
+        and "1 already there" in r.stdout
+    )
+
+    r = run("study", "report", db, "--json", "--plots", tmp_path / "figs")
+    assert r.exit_code == 0, r.output
+    rep = json.loads(r.stdout)["families"][0]
+    assert rep["trials"] == 1 and sum(rep["verdicts"].values()) == 1
+    group = rep[row["verdict"]] if row["verdict"] != "infeasible" else None
+    if group is not None:
+        assert group["trials"] == 1
+        fr = group["failure_rate"]
+        assert fr["n"] == 1 and fr["failures"] == int(bool(row["confirmed"]))
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == [
+        "tiny-margins.png",
+        "tiny-outcomes.png",
+    ]
+    r = run("study", "report", db)
+    assert r.exit_code == 0 and r.stdout.startswith("family tiny (seed 0")
+
+
+def test_report_counts_and_bounds(tmp_path):
+    db = tmp_path / "p.db"
+    run_study(
+        db, "tiny", 12, 2, workers=1, trial=null_trial, options={"planted_robots": 2}
+    )
+    with StudyDB(db) as store:
+        rows = store.trials()
+    k = sum(r["n_robots"] == 2 for r in rows)
+    r = run("study", "report", db, "--json")
+    f = json.loads(r.stdout)["families"][0]
+    assert f["verdicts"] == {"covered": k, "open": 12 - k, "infeasible": 0}
+    assert f["covered"]["confirmed"] == k and f["covered"]["confirmed_by_outcome"] == {
+        "link_lost": k
+    }
+    assert f["covered"]["failure_rate"]["rate"] == 1.0
+    assert f["open"]["failure_rate"]["failures"] == 0
+    assert f["open"]["failure_rate"]["upper_one_sided"] == 1 - 0.01 ** (1 / (12 - k))
+    assert f["confirmed_covered_trials"] == sorted(
+        r["trial"] for r in rows if r["n_robots"] == 2
+    )
+
+
+def test_counterexamples_written_for_confirmed_trials(tmp_path):
+    db = tmp_path / "p.db"
+    run_study(
+        db, "tiny", 3, 2, workers=1, trial=null_trial, options={"planted_robots": 2}
+    )
+    with StudyDB(db) as store:
+        want = [r["trial"] for r in store.trials() if r["n_robots"] == 2]
+    assert want
+    got = write_counterexamples(db, tmp_path / "cex", figures=False)
+    assert [g["trial"] for g in got] == want
+    for g in got:
+        assert load_scenario(g["files"][0]) == sample_scenario("tiny", 2, g["trial"])
+    r = run("study", "counterexamples", db, "--out", tmp_path / "cex2", "--no-figures")
+    assert r.exit_code == 0, r.output
+    assert f"{len(want)} confirmed counterexample(s) written" in r.stdout
+
+
+def test_search_shrinks_and_reports(tmp_path, monkeypatch):
+    def planted(s):
+        return s.n_robots >= 2 and len(s.links) >= 1 and s.world.n_obstacles >= 1
+
+    found = search(
+        get_family("tiny"),
+        3,
+        2,
+        tmp_path,
+        workers=1,
+        predicate=planted,
+        trial=null_trial,
+        options={"planted_robots": 2},
+    )
+    assert found
+    for f in found:
+        m = load_scenario(f["minimal"])
+        assert (m.n_robots, len(m.links), m.world.n_obstacles) == (2, 1, 1)
+        assert planted(m) and f["steps"] > 0
+    monkeypatch.setattr(artefacts, "search", lambda *a, **k: found)
+    r = run("study", "search", "--family", "tiny", "--budget", 3, "--out", tmp_path)
+    assert r.exit_code == 0
+    assert f"replay: swarmlink check {found[0]['minimal']} --simulate" in r.stdout
+    monkeypatch.setattr(artefacts, "search", lambda *a, **k: [])
+    r = run("study", "search", "--family", "tiny", "--budget", 3, "--out", tmp_path)
+    assert r.exit_code == 3 and "no confirmed counterexample in 3 trials" in r.stdout
+    r = run("study", "search", "--family", "nope", "--budget", 3, "--out", tmp_path)
+    assert r.exit_code == 2
