@@ -128,7 +128,8 @@ def _unit(V: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``V / hypot(V)``; where ``hypot`` overflows or is subnormal the vector is
     first scaled by its largest component (no overflow, no underflow).
     """
-    r = np.hypot(V[..., 0], V[..., 1])
+    with np.errstate(over="ignore"):
+        r = np.hypot(V[..., 0], V[..., 1])
     valid = valid & (r > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
         W = V / np.where(valid, r, 1.0)[..., None]
@@ -248,7 +249,8 @@ def _goal_closest(U: np.ndarray, valid: np.ndarray) -> np.ndarray:
     c = _cone(Uc, vc, line=True)
     # the sign of g . c needs no normalisation of c, and cannot be lost to
     # overflow (|g| = 1: each product is finite, an overflowing sum keeps it)
-    dots = Uc[..., 0] * g[:, None, 0] + Uc[..., 1] * g[:, None, 1]
+    with np.errstate(over="ignore"):
+        dots = Uc[..., 0] * g[:, None, 0] + Uc[..., 1] * g[:, None, 1]
     admissible = np.all((dots >= 0) | ~vc, axis=1)
     # K is the arc from Rot(-90) v_b (clockwise end) to Rot(+90) v_a; when
     # the constraints lie on one line (both ways) K is that line's normal,
