@@ -32,6 +32,7 @@ __all__ = ["Controller", "MODES", "COUPLINGS"]
 MODES = ("margin", "paper")
 COUPLINGS = ("cooperative", "one_sided")
 _METHODS = ("paper", "goal_closest")
+_SLACK = 1e-9  # links this far beyond the LOS margin are still examined
 
 
 def _choice(value, name: str, choices) -> str:
@@ -142,6 +143,7 @@ class Controller:
         self.stopped = np.zeros(n, bool)
         self.at_goal = np.zeros(n, bool)
         self.ticks = 0
+        self._robot_clear = None
 
     # ------------------------------------------------------------- pieces
     def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
@@ -153,7 +155,7 @@ class Controller:
         )
         return np.where(d <= c.goal_tolerance, 0.0, s)
 
-    def _constraints(self, P: np.ndarray):
+    def _constraints(self, P: np.ndarray, clear: np.ndarray | None = None):
         """Active link constraints at ``P``.
 
         Returns ``active`` (L, 2) (range, LOS per link) and the constraints
@@ -173,20 +175,38 @@ class Controller:
             z = np.zeros((0, 2))
             return active, np.zeros(0, int), z, z.copy()
         if self.mode == "margin":
-            ar, ri, rj = pot.range_constraint(
-                qi, qj, self.rho_max, self.control.range_margin
-            )
-            lk, _, _, li, lj = pot.los_constraint_pairs(
-                self.world, qi, qj, self.control.los_margin
-            )
-            ar = np.asarray(ar, bool).reshape(L)
-            active[:, 0] = ar
+            c = self.control
+            # range: only links that may be within the margin are passed on
+            e = qj - qi
+            d = np.hypot(e[:, 0], e[:, 1])
+            rows = np.flatnonzero(~(d < self.rho_max - c.range_margin - _SLACK))
+            z = np.zeros((0, 2))
+            ri = rj = li = lj = z
+            if rows.size:
+                ar, ri, rj = pot.range_constraint(
+                    qi[rows], qj[rows], self.rho_max, c.range_margin
+                )
+                ar = np.asarray(ar, bool).reshape(-1)
+                rows, ri, rj = (
+                    rows[ar],
+                    np.reshape(ri, (-1, 2))[ar],
+                    np.reshape(rj, (-1, 2))[ar],
+                )
+            # LOS: only links whose clearance may be within the margin (no
+            # (link, obstacle) pair is nearer than the link's clearance)
+            if clear is None:
+                clear = link_clearance(self.world, qi, qj)
+            near = np.flatnonzero(~(clear > c.los_margin + _SLACK))
+            lk = np.zeros(0, int)
+            if near.size:
+                lk, _, _, li, lj = pot.los_constraint_pairs(
+                    self.world, qi[near], qj[near], c.los_margin
+                )
+                lk = near[lk]
+            active[rows, 0] = True
             active[lk, 1] = True
-            rows = np.flatnonzero(ar)
             link = np.concatenate([rows, lk])
-            vi = np.concatenate([np.reshape(ri, (L, 2))[rows], li])
-            vj = np.concatenate([np.reshape(rj, (L, 2))[rows], lj])
-            return active, link, vi, vj
+            return active, link, np.concatenate([ri, li]), np.concatenate([rj, lj])
         has_los = np.atleast_1d(line_of_sight(self.world, qi, qj))
         now = pot.occlusion_line(qi, qj)
         self._ol_point = np.where(has_los[:, None], now.point, self._ol_point)
@@ -227,7 +247,14 @@ class Controller:
 
         c = self.control
         margin = max(c.los_margin, c.max_speed * self._dt)
-        return obstacle_constraints(self.world, P, margin)
+        M = self.world.n_obstacles
+        N = np.zeros((self.n, M + 1, 2))
+        mask = np.zeros((self.n, M + 1), bool)
+        rc = self._robot_clear
+        near = np.arange(self.n) if rc is None else np.flatnonzero(~(rc > margin))
+        if near.size:
+            N[near], mask[near] = obstacle_constraints(self.world, P[near], margin)
+        return N, mask
 
     # --------------------------------------------------------------- step
     def step(self, positions, dt: float) -> np.ndarray:
@@ -245,26 +272,40 @@ class Controller:
         >>> Controller(s).step([[0, 0]], 0.1).round(6).tolist()
         [[1.0, 0.0]]
         """
+        return self._step(positions, dt)
+
+    def _step(self, positions, dt: float, clear=None, robot_clear=None) -> np.ndarray:
+        """:meth:`step`, with the link and robot clearances at ``positions``
+        when the caller has them (the simulator does)."""
         P = np.asarray(positions, dtype=float).reshape(self.n, 2)
         self._dt = float(dt)
+        self._robot_clear = robot_clear
         G = np.nan_to_num(self.field.direction(P))
         speed = self.speeds(P, dt)
         self.at_goal = speed == 0
-        active, link, vi, vj = self._constraints(P)
+        active, link, vi, vj = self._constraints(P, clear)
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
             from ..direction import compose_directions
 
+            # robots without an active link constraint follow their goal
+            # (the composition of the goal alone is the unit goal): only the
+            # others are composed
+            U = G.copy()
+            dropped = np.zeros(self.n, bool)
+            stopped = np.zeros(self.n, bool)
             C, M = self._stack(link, vi, vj)
-            U, dropped, stopped = compose_directions(
-                G,
-                C,
-                M,
-                alpha=self.control.alpha,
-                method=self.method,
-                obstacle_normals=N,
-                obstacle_mask=nmask,
-            )
+            busy = np.flatnonzero(np.any(M, axis=1))
+            if busy.size:
+                U[busy], dropped[busy], stopped[busy] = compose_directions(
+                    G[busy],
+                    C[busy],
+                    M[busy],
+                    alpha=self.control.alpha,
+                    method=self.method,
+                    obstacle_normals=N[busy],
+                    obstacle_mask=nmask[busy],
+                )
             nrm = np.hypot(U[:, 0], U[:, 1])
             U = np.where(
                 nrm[:, None] > 0, U / np.where(nrm > 0, nrm, 1.0)[:, None], 0.0

@@ -228,7 +228,8 @@ def run(
                 outcome = "timeout"
                 events.append(Event(t, "timeout", (), None, {"max_time": max_time}))
                 break
-            V = ctl.step(P, dt)
+            robot_clear = _robot_clearance(world, P)
+            V = ctl._step(P, dt, clear=clear, robot_clear=robot_clear)
             V[reached] = 0.0
             infeasible = (ctl.dropped_goal | ctl.stopped) & ~reached
             infeasible_robot += infeasible
@@ -260,7 +261,6 @@ def run(
                 )
             prev_infeasible = infeasible
             proposal = P + dt * V
-            robot_clear = _robot_clearance(world, P)
             P1, scale, first = shorten_step(
                 world,
                 links,
