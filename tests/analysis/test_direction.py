@@ -327,6 +327,9 @@ def test_batched_no_python_loop_shapes():
         check_solution(V[r][mask[r]], out[r])
     for r in np.flatnonzero(nan)[:50]:
         assert not exact_half_plane(V[r][mask[r]])
+    for r in range(40):  # and linprog, row by row
+        t = lp_margin(V[r][mask[r]])
+        assert (t >= -1e-9) == (not nan[r])
 
 
 # -------------------------------------------------------- goal_closest tests
