@@ -27,9 +27,10 @@ Tolerances (module constants):
 
 * :data:`ANGLE_TOL` = 1e-12 rad.  The vectors are declared feasible when the
   largest angular gap between consecutive unit vectors is ``>= pi -
-  ANGLE_TOL``.  So a returned ``u`` satisfies ``u . v_i / |v_i| >= -1e-12``
-  (about ``sin(ANGLE_TOL)`` plus rounding) for every input vector, and
-  exactly ``>= 0`` up to rounding when the vectors lie in a closed half-plane.
+  ANGLE_TOL``.  So a returned ``u`` satisfies ``u . v_i / |v_i| >= -2e-12``
+  (``sin(ANGLE_TOL)`` plus rounding) for every input vector, and ``>= 0``
+  up to rounding (~1e-16) when the vectors lie in a closed half-plane; a
+  set that does is never declared infeasible.
 * :data:`PARALLEL_TOL` = 1e-9 rad.  A cone narrower than this counts as
   zero width: its vectors are parallel and ``u`` is their common direction
   (the normalised sum of the two extreme unit vectors).

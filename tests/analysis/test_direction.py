@@ -6,7 +6,7 @@ and for ``goal_closest`` a brute force over the candidate edge rays plus an
 SLSQP projection (the CBF-style QP).
 
 Tolerance under test: a returned u satisfies u . v_i / |v_i| >= -TOL with
-TOL = 1e-12 (``ANGLE_TOL`` plus rounding).
+TOL = 2e-12 (``ANGLE_TOL`` plus rounding).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from analysis import (
     feasible_directions,
 )
 
-TOL = 1e-12
+TOL = 2e-12
 
 
 # ------------------------------------------------------------------ oracles
