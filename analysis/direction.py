@@ -83,6 +83,12 @@ class Composition(NamedTuple):
         ``("goal", "constraints")`` (the robot stops).
     method : str
         The method used.
+
+    Examples
+    --------
+    >>> c = Composition(np.array([1.0, 0.0]), ("goal",), "paper")
+    >>> c.dropped, "goal" in c.dropped, c.u.tolist()
+    (('goal',), True, [1.0, 0.0])
     """
 
     u: np.ndarray

@@ -91,6 +91,12 @@ class OcclusionLine(NamedTuple):
     direction : ndarray, shape (2,) or (L, 2)
         Unit direction (``q_j - q_i`` normalised); ``(0, 0)`` for a
         zero-length link, whose OL degenerates to the point.
+
+    Examples
+    --------
+    >>> ol = OcclusionLine(np.array([0.0, 1.0]), np.array([1.0, 0.0]))  # y = 1
+    >>> los_potential([3.0, 4.0], [0.0, 0.0], ol, has_los=False)
+    9.0
     """
 
     point: np.ndarray
@@ -522,7 +528,8 @@ def obstacle_constraints(world: World, points, margin: float):
         robot (from the obstacle's nearest point to the robot); column ``M``
         is the workspace boundary's inward normal.  Zeros where inactive.
     mask : ndarray of bool, shape (n, M + 1) (or (M + 1,))
-        Clearance ``<= margin``.
+        Clearance ``<= margin``.  (A robot exactly at a disk's centre, which
+        is not free space, gets a zero normal: ignored by the composition.)
 
     Examples
     --------
