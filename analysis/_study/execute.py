@@ -6,8 +6,9 @@ Workers compute rows; the coordinator (the process that called
 * :func:`run_one` samples scenario ``index`` and runs the trial function on
   it, turning any exception (and the ``--trial-timeout`` alarm) into an
   ``error`` row.  It is all a worker does, locally or on Dask.
-* The local pool is a set of ``spawn``-ed processes, one trial in flight each,
-  started with BLAS/OpenMP pinned to one thread.  A worker that dies (or hangs
+* The local pool is a set of worker processes (``forkserver`` with swarmlink
+  preloaded, else ``spawn``), one trial in flight each, started with
+  BLAS/OpenMP pinned to one thread.  A worker that dies (or hangs
   past the hard deadline and is killed) loses only its trial in flight, which
   is retried once on a fresh worker and then recorded as an ``error`` row.
 * On Dask, trials are submitted to an existing scheduler with a bounded
@@ -264,8 +265,21 @@ class _Worker:
         self.conn.close()
 
 
+def _context():
+    """``forkserver`` with swarmlink preloaded (fast worker start), else spawn.
+
+    The fork server is started (once per process) inside :func:`_pinned_env`,
+    so it and every worker forked from it have BLAS/OpenMP pinned.
+    """
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["analysis", "analysis._study.execute"])
+        return ctx
+    return mp.get_context("spawn")  # pragma: no cover - not POSIX
+
+
 def _run_local(spec, todo, n_workers, emit, attempts) -> None:
-    ctx = mp.get_context("spawn")
+    ctx = _context()
     queue = deque(todo)
     serial = iter(range(10**9))
     pool: list[_Worker] = []

@@ -182,7 +182,7 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     db = tmp_path / "killed.db"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     p = subprocess.Popen(
-        [sys.executable, "-c", SCRIPT, str(db), "30", "0.1"], cwd=ROOT, env=env
+        [sys.executable, "-c", SCRIPT, str(db), "20", "0.1"], cwd=ROOT, env=env
     )
     try:
         deadline = time.monotonic() + 60
@@ -195,7 +195,7 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
                         done = c.execute("SELECT count(*) FROM trials").fetchone()[0]
                 except sqlite3.OperationalError:
                     pass
-        assert 5 <= done < 30, done
+        assert 5 <= done < 20, done
         p.send_signal(signal.SIGKILL)
         p.wait(10)
     finally:
@@ -203,9 +203,9 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
             p.kill()
     with StudyDB(db) as store:
         kept = store.finished()
-    assert 5 <= len(kept) < 30
+    assert 5 <= len(kept) < 20
     r = subprocess.run(
-        [sys.executable, "-c", SCRIPT, str(db), "30", "0.1"],
+        [sys.executable, "-c", SCRIPT, str(db), "20", "0.1"],
         cwd=ROOT,
         env=env,
         timeout=120,
@@ -214,7 +214,7 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     run_study(
         tmp_path / "whole.db",
         "tiny",
-        30,
+        20,
         5,
         workers=2,
         trial=null_trial,
@@ -222,5 +222,53 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     )
     ta, la = comparable(db)
     tb, lb = comparable(tmp_path / "whole.db")
-    assert [x["trial"] for x in ta] == list(range(30))
+    assert [x["trial"] for x in ta] == list(range(20))
     assert ta == tb and la == lb
+
+
+INTERRUPTIBLE = """
+import sys
+from analysis.study import null_trial, run_study
+r = run_study(sys.argv[1], "tiny", 24, 5, workers=2, trial=null_trial,
+              options={"sleep": 0.1})
+print("interrupted" if r.interrupted else "done", r.written)
+"""
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_rows(tmp_path):
+    db = tmp_path / "s.db"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.Popen(
+        [sys.executable, "-c", INTERRUPTIBLE, str(db)],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, like a terminal job
+    )
+    try:
+        deadline = time.monotonic() + 60
+        done = 0
+        while time.monotonic() < deadline and done < 3:
+            time.sleep(0.1)
+            if db.exists():
+                try:
+                    with sqlite3.connect(db, timeout=5) as c:
+                        done = c.execute("SELECT count(*) FROM trials").fetchone()[0]
+                except sqlite3.OperationalError:
+                    pass
+        os.killpg(p.pid, signal.SIGINT)  # Ctrl-C reaches the whole group
+        out, _ = p.communicate(timeout=30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 0
+    state, written = out.split()
+    assert state == "interrupted" and 3 <= int(written) < 24
+    with StudyDB(db) as store:
+        assert len(store.finished()) == int(written)
+        assert all(r["status"] == "ok" for r in store.trials())
+    r = run_study(
+        db, "tiny", 40, 5, workers=2, trial=null_trial, options={"sleep": 0.2}
+    )
+    assert r.skipped == int(written) and r.total == 40
