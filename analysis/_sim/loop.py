@@ -52,6 +52,81 @@ def _link_state(ctl: Controller, P: np.ndarray):
     return dist, clear, holds
 
 
+class _LinkTracker:
+    """Exact link lengths and clearances along a run, at O(L) per tick.
+
+    Each link remembers its nearest obstacle and a lower bound of the
+    clearance to every other obstacle (the second smallest clearance when
+    last computed in full, minus the larger displacement of the link's
+    robots at every step since: no point of a link moves farther).  The
+    clearance to the remembered obstacle is computed every tick; while it
+    does not exceed that bound it is the link's exact clearance (the same
+    floating-point value as a full minimum), otherwise the link is computed
+    in full again.
+    """
+
+    def __init__(self, ctl: Controller, P: np.ndarray) -> None:
+        self.ctl = ctl
+        w = ctl.world
+        L = len(ctl.links)
+        self.nearest = np.zeros(L, int)
+        self.others = np.full(L, np.inf)
+        self.clear = np.full(L, np.inf)
+        if w.n_obstacles:
+            self._full(P, np.arange(L))
+        self._finish(P)
+        self.min_clear = self.clear.copy()
+
+    def _full(self, P: np.ndarray, rows: np.ndarray) -> None:
+        w = self.ctl.world
+        a, b = P[self.ctl.links[rows, 0]], P[self.ctl.links[rows, 1]]
+        from .geometry import segment_point_distance
+
+        d = segment_point_distance(a[:, None], b[:, None], w.centers[None])
+        d -= w.radii[None]
+        k = np.argmin(d, axis=1)
+        r = np.arange(len(rows))
+        self.nearest[rows] = k
+        self.clear[rows] = d[r, k]
+        if d.shape[1] > 1:
+            d[r, k] = np.inf
+            self.others[rows] = d.min(axis=1)
+
+    def _finish(self, P: np.ndarray) -> None:
+        ctl = self.ctl
+        links = ctl.links
+        a, b = P[links[:, 0]], P[links[:, 1]]
+        e = b - a
+        self.dist = np.hypot(e[:, 0], e[:, 1])
+        holds = (self.dist <= ctl.rho_max) & (self.clear >= 0)
+        tiny = np.flatnonzero(
+            np.abs(self.clear) <= 1e-9 * (1.0 + ctl.world.boundary.radius)
+        )
+        if tiny.size:
+            los = np.atleast_1d(line_of_sight(ctl.world, a[tiny], b[tiny]))
+            holds[tiny] = (self.dist[tiny] <= ctl.rho_max) & los
+        self.holds = holds
+
+    def update(self, P0: np.ndarray, P1: np.ndarray) -> None:
+        ctl, w = self.ctl, self.ctl.world
+        links = ctl.links
+        if w.n_obstacles and len(links):
+            from .geometry import segment_point_distance
+
+            d = P1 - P0
+            step = np.hypot(d[:, 0], d[:, 1])
+            move = np.maximum(step[links[:, 0]], step[links[:, 1]])
+            self.others -= move * (1 + 1e-12) + 1e-15
+            k = self.nearest
+            a, b = P1[links[:, 0]], P1[links[:, 1]]
+            self.clear = segment_point_distance(a, b, w.centers[k]) - w.radii[k]
+            redo = np.flatnonzero(~(self.others > self.clear))
+            if redo.size:
+                self._full(P1, redo)
+        self._finish(P1)
+        np.minimum(self.min_clear, self.clear, out=self.min_clear)
+
+
 def _robot_clearance(world, P: np.ndarray) -> np.ndarray:
     """A lower bound of each robot's clearance (for the path filter)."""
     c0, R = world.boundary.center, world.boundary.radius
@@ -187,9 +262,12 @@ def run(
     events: list[Event] = []
     traj = [P.copy()]
     times = [0.0]
-    dist, clear, holds = _link_state(ctl, P)
+    track = _LinkTracker(ctl, P)
+    robot_near = 4 * (max(c.los_margin, c.max_speed * dt) + c.max_speed * dt)
+    P_prev = P
+    robot_clear = _robot_clearance(world, P)
+    dist, clear, holds = track.dist, track.clear, track.holds
     min_range = rho - dist
-    min_los = clear.copy()
     active_counts = np.zeros(L, np.int64)
     infeasible_counts = np.zeros(L, np.int64)
     infeasible_robot = np.zeros(n, np.int64)
@@ -228,7 +306,14 @@ def run(
                 outcome = "timeout"
                 events.append(Event(t, "timeout", (), None, {"max_time": max_time}))
                 break
-            robot_clear = _robot_clearance(world, P)
+            if k > 0:
+                # a lower bound: exact where it was last computed, minus the
+                # distance moved since; exact again when it gets small
+                d = P - P_prev
+                robot_clear = robot_clear - np.hypot(d[:, 0], d[:, 1]) * (1 + 1e-12)
+                redo = np.flatnonzero(~(robot_clear > robot_near))
+                if redo.size:
+                    robot_clear[redo] = _robot_clearance(world, P[redo])
             V = ctl._step(P, dt, clear=clear, robot_clear=robot_clear)
             V[reached] = 0.0
             infeasible = (ctl.dropped_goal | ctl.stopped) & ~reached
@@ -321,12 +406,12 @@ def run(
                 # exact failures inside the step of links that held at its start
                 check = ctl.certify(P, P1) if np.any(scale < 1) else first
                 newly = holds & ~np.isnan(check.link_t)
-            P = P1
+            P_prev, P = P, P1
             k += 1
             t1 = k * dt
-            dist, clear, holds1 = _link_state(ctl, P)
+            track.update(P_prev, P)
+            dist, clear, holds1 = track.dist, track.clear, track.holds
             np.minimum(min_range, rho - dist, out=min_range)
-            np.minimum(min_los, clear, out=min_los)
             if not margin_mode and L:
                 for li in np.flatnonzero(newly):
                     tl = t + float(check.link_t[li]) * dt
@@ -473,7 +558,7 @@ def run(
         reached=np.hypot(*(P - goals).T) <= tol,
         links=[tuple(int(x) for x in e) for e in links],
         min_range_margin=min_range,
-        min_los_margin=min_los,
+        min_los_margin=track.min_clear,
         active_counts=active_counts,
         infeasible_counts=infeasible_counts,
         infeasible_per_robot=infeasible_robot,
