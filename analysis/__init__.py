@@ -2,8 +2,10 @@
 
 from .control import *  # noqa: F403
 from .direction import *  # noqa: F403
+from .families import *  # noqa: F403
 from .potentials import *  # noqa: F403
 from .report import *  # noqa: F403
 from .scenario import *  # noqa: F403
 from .simulate import *  # noqa: F403
+from .study import *  # noqa: F403
 from .summary import *  # noqa: F403

@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from scipy.stats import beta
-
 __all__ = ["clopper_pearson", "zero_failure_upper", "rate_summary"]
 
 
@@ -36,6 +34,8 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.99) -> tuple[float, fl
     """
     if not (0 <= k <= n) or n < 1:
         raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
+    from scipy.stats import beta  # slow to import: only when needed
+
     a = 1.0 - confidence
     lo = 0.0 if k == 0 else float(beta.ppf(a / 2, k, n - k + 1))
     hi = 1.0 if k == n else float(beta.ppf(1 - a / 2, k + 1, n - k))

@@ -10,7 +10,16 @@ from analysis import load_scenario
 from analysis._study import artefacts
 from analysis.cli import main
 from analysis.families import get_family, sample_scenario, scenario_hash
-from analysis.study import StudyDB, null_trial, run_study, search, write_counterexamples
+from analysis.study import (
+    StudyDB,
+    TrialSpec,
+    conjecture_trial,
+    null_trial,
+    run_one,
+    run_study,
+    search,
+    write_counterexamples,
+)
 
 CHECKS = {
     "links_at_start",
@@ -72,6 +81,19 @@ def test_real_trial_end_to_end(tmp_path):
         assert lk["failed"] == (
             bool(lk["lost"]) or not lk["both_reached"] or lk["failed"]
         )
+    # the worker's row equals the same trial run here (timings aside)
+    again, again_links = run_one(TrialSpec(get_family("tiny"), 0, conjecture_trial), 0)
+    skip = ("worker", "host", "attempts", "finished_at")
+    for have, want in ((row, again), *zip(links, again_links, strict=True)):
+        for key, value in want.items():
+            if key.endswith("_seconds") or key in skip or key == "trial":
+                continue
+            stored = have[key]
+            if isinstance(value, (dict, list)):
+                stored = json.loads(stored)
+            elif isinstance(value, bool):
+                stored = bool(stored)
+            assert stored == value, key
     # resume: nothing to do
     r = run("study", "run", "--family", "tiny", "--n", 1, "--seed", 0, "--db", db)
     assert (
