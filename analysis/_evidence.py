@@ -34,6 +34,12 @@ from .scenario import Scenario
 
 __all__: list[str] = []
 
+TRACE_TOL = 1e-6
+"""Tracing tolerance of the separatrices and descents (navfn's default is
+1e-8).  ``benchmarks/check_report_tolerance.py`` shows that on 200 seeded
+random scenarios 1e-6 changes no check's status and no per-link flag, at
+about half the cost."""
+
 
 def _pt(p) -> list[float]:
     return [float(x) for x in np.asarray(p, dtype=float).ravel()[:2]]
@@ -155,17 +161,17 @@ class NavfnWork:
     words: list[Word | None] = field(default_factory=list)
 
 
-def _flow_results(nfs: list, starts: np.ndarray, cps: list[list]):
+def _flow_results(nfs: list, starts: np.ndarray, cps: list[list], tol: float):
     """Descent paths with their end status (goal, minimum, saddle, ...)."""
     trace = getattr(navfn, "trace_flows", None)
     if trace is not None:
-        res = trace(nfs, starts)
+        res = trace(nfs, starts, tol=tol)
         return (
             [np.asarray(r.path, dtype=float) for r in res],
             [getattr(r.status, "value", str(r.status)) for r in res],
             [str(r.message or "") for r in res],
         )
-    paths = navfn.flow_paths(nfs, starts)
+    paths = navfn.flow_paths(nfs, starts, tol=tol)
     status, msgs = [], []
     for nf, p, c in zip(nfs, paths, cps, strict=True):
         end = p[-1]
@@ -180,7 +186,9 @@ def _flow_results(nfs: list, starts: np.ndarray, cps: list[list]):
     return paths, status, msgs
 
 
-def navfn_work(s: Scenario, k_intervals: bool = False) -> NavfnWork:
+def navfn_work(
+    s: Scenario, k_intervals: bool = False, tol: float = TRACE_TOL
+) -> NavfnWork:
     """All navigation-function work of the report, batched across robots."""
     assert isinstance(s.world, SphereWorld)
     ks = s.robot_k
@@ -198,8 +206,8 @@ def navfn_work(s: Scenario, k_intervals: bool = False) -> NavfnWork:
         )
     val = [navfn.validity(nf, c) for nf, c in zip(nfs, cps, strict=True)]
     saddles = [[c for c in cc if c.kind == "saddle"] for cc in cps]
-    seps = navfn.separatrices_many(nfs, saddles=saddles)
-    paths, status, msgs = _flow_results(nfs, s.starts, cps)
+    seps = navfn.separatrices_many(nfs, saddles=saddles, tol=tol)
+    paths, status, msgs = _flow_results(nfs, s.starts, cps, tol)
     kb = [float(navfn.k_bound(s.world, g)) for g in s.goals]
     kint = None
     if k_intervals:

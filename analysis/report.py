@@ -491,7 +491,11 @@ def _verdict(s: Scenario, checks: list[Check]) -> tuple[str, list[str]]:
 
 
 def feasibility_report(
-    scenario: Scenario, *, simulate: bool = False, k_intervals: bool = False
+    scenario: Scenario,
+    *,
+    simulate: bool = False,
+    k_intervals: bool = False,
+    tol: float | None = None,
 ) -> FeasibilityReport:
     """Run every check of ``swarmlink check`` on ``scenario`` and decide a verdict.
 
@@ -505,6 +509,10 @@ def feasibility_report(
         Also compute, per robot, the intervals of ``k`` on which its
         navigation function is valid (``navfn.valid_k_intervals`` on
         ``[min(1, k), max(k_bound, k)]``; about 1-5 s per robot).
+    tol : float, optional
+        Tracing tolerance of the separatrices and descent flows (relative to
+        the workspace radius); default :data:`analysis._evidence.TRACE_TOL`,
+        chosen by ``benchmarks/check_report_tolerance.py``.
 
     Returns
     -------
@@ -558,7 +566,9 @@ def feasibility_report(
     work = None
     nav = ("navfn_validity", "separatrix_crossing", "flow_same_side")
     if isinstance(s.world, SphereWorld):
-        work = ev.navfn_work(s, k_intervals=k_intervals)
+        work = ev.navfn_work(
+            s, k_intervals=k_intervals, tol=ev.TRACE_TOL if tol is None else tol
+        )
         robots = [ev.robot_record(s, work, i) for i in range(s.n_robots)]
         crossings = ev.link_crossings(s, work)
         sides = ev.link_same_side(s, work, usable)
