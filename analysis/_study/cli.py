@@ -162,7 +162,7 @@ def report_cmd(dbs, as_json, plots):
     else:
         click.echo(format_report(rep))
     for p in paths:
-        click.echo(f"wrote {p}", err=True)
+        click.echo(f"wrote {p}", err=as_json)
 
 
 @study.command("sample")

@@ -25,6 +25,19 @@ __all__ = ["study_report", "format_report", "report_plots"]
 
 SCHEMA = "swarmlink.study-report/1"
 
+_OUTCOME_COLOURS = {
+    "success": "tab:green",
+    "link_lost": "tab:red",
+    "blocked": "tab:purple",
+    "stalled": "tab:orange",
+    "timeout": "tab:gray",
+}
+_VERDICT_COLOURS = {
+    "covered": "tab:blue",
+    "open": "tab:orange",
+    "infeasible": "tab:red",
+}
+
 
 def _trial_group(rows: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(rows)
@@ -243,23 +256,38 @@ def report_plots(dbs, out_dir: str | os.PathLike) -> list[Path]:
                     ],
                     dtype=float,
                 )
-                ax.bar([str(x) for x in xs], cnt, bottom=bottom, label=o)
+                ax.bar([f"{x:g}" for x in xs], cnt, bottom=bottom, label=o,
+                       color=_OUTCOME_COLOURS.get(o, "tab:brown"))  # fmt: skip
                 bottom += cnt
+            conf = [sum(r[col] == x and bool(r["confirmed"]) for r in rows) for x in xs]
+            for k, c in enumerate(conf):
+                if c:
+                    ax.annotate(f"{c} conf.", (k, bottom[k]), ha="center", va="bottom",
+                                fontsize=7)  # fmt: skip
+            ax.set_ylim(0, max(1.0, float(bottom.max(initial=0))) * 1.15)
             ax.set_xlabel(label)
             ax.set_ylabel("trials")
         axes[0].legend(title="outcome", fontsize=8)
-        fig.suptitle(f"{fam}: simulation outcomes ({len(rows)} trials)")
+        fig.suptitle(
+            f"{fam}: simulation outcomes against parameters ({len(rows)} trials; "
+            "'conf.' = confirmed at dt/2)"
+        )
         fig.tight_layout()
         path = out / f"{fam}-outcomes.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)
 
-        fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
         for ax, col, label in (
-            (axes[0], "min_range_margin", "range margin  ρmax − max distance"),
+            (axes[0], "min_range_margin", "range margin  ρmax − distance"),
             (axes[1], "min_los_margin", "line-of-sight margin (link clearance)"),
         ):
+            allv = [r[col] for r in rows if r[col] is not None]
+            if not allv:
+                continue
+            lo, hi = min(min(allv), 0.0), max(allv)
+            bins = np.linspace(lo, hi if hi > lo else lo + 1, 31)
             for verdict in ("covered", "open", "infeasible"):
                 vals = [
                     r[col]
@@ -267,12 +295,13 @@ def report_plots(dbs, out_dir: str | os.PathLike) -> list[Path]:
                     if r[col] is not None and r["verdict"] == verdict
                 ]
                 if vals:
-                    ax.hist(vals, bins=30, alpha=0.6, label=f"{verdict} ({len(vals)})")
+                    ax.hist(vals, bins=bins, alpha=0.6, label=f"{verdict} ({len(vals)})",
+                            color=_VERDICT_COLOURS[verdict])  # fmt: skip
             ax.axvline(0, color="k", lw=0.8)
-            ax.set_xlabel(f"minimum {label}")
+            ax.set_xlabel(f"minimum {label} over the run")
             ax.set_ylabel("trials")
             ax.legend(fontsize=8)
-        fig.suptitle(f"{fam}: minimum margins over each run (below 0: link broken)")
+        fig.suptitle(f"{fam}: smallest margin of any link (below 0: link broken)")
         fig.tight_layout()
         path = out / f"{fam}-margins.png"
         fig.savefig(path, dpi=110)
