@@ -12,7 +12,9 @@ with the cheap filter (only links near failing go to
     disk obstacles, ``--big-steps`` ticks (default 100); goal >= 50 steps/s.
 
 Run ``python benchmarks/bench_simulate.py [--seed S]``.  Timings are the
-best of ``--repeat`` runs; on a shared machine they vary (report the load).
+best of ``--repeat`` runs, in wall-clock and in CPU time of this process
+(``time.process_time``; single-threaded numpy, so the latter is what the
+code costs when the machine is shared); the load average is printed.
 """
 
 from __future__ import annotations
@@ -74,13 +76,15 @@ def measure(s: Scenario, steps: int, repeat: int) -> dict:
     out = {}
     results = {}
     for name, flt in (("filter", True), ("reference", False)):
-        best = np.inf
+        best = cpu = np.inf
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             r = run(s, use_filter=flt, max_steps=steps)
             best = min(best, time.perf_counter() - t0)
+            cpu = min(cpu, time.process_time() - c0)
         n = len(r.times) - 1
         out[name] = n / best
+        out[name + "_cpu"] = n / cpu
         results[name] = r
     assert results["filter"] == results["reference"], "filter changed the run"
     out["steps"] = len(results["filter"].times) - 1
@@ -103,7 +107,8 @@ def main() -> None:
     print(
         f"(a) fig7, {a['steps']} steps: {a['filter']:,.0f} steps/s with the filter, "
         f"{a['reference']:,.0f} steps/s certifying every link exactly "
-        f"({a['filter'] / a['reference']:.2f}x; goal >= 3,000 steps/s)"
+        f"({a['filter'] / a['reference']:.2f}x; goal >= 3,000 steps/s); per CPU "
+        f"second: {a['filter_cpu']:,.0f} and {a['reference_cpu']:,.0f}"
     )
     big = big_instance(args.seed)
     b = measure(big, args.big_steps, max(1, args.repeat - 1))
@@ -112,7 +117,8 @@ def main() -> None:
         f"{big.world.n_obstacles} obstacles, {b['steps']} steps: "
         f"{b['filter']:,.1f} steps/s with the filter, {b['reference']:,.1f} steps/s "
         f"certifying every link exactly ({b['filter'] / b['reference']:.2f}x; "
-        f"goal >= 50 steps/s); {b['shortened']} steps shortened"
+        f"goal >= 50 steps/s); per CPU second: {b['filter_cpu']:,.1f} and "
+        f"{b['reference_cpu']:,.1f}; {b['shortened']} steps shortened"
     )
 
 

@@ -280,7 +280,9 @@ class Controller:
         P = np.asarray(positions, dtype=float).reshape(self.n, 2)
         self._dt = float(dt)
         self._robot_clear = robot_clear
-        G = np.nan_to_num(self.field.direction(P))
+        G = self.field.direction(P)
+        if not np.isfinite(G).all():  # only outside open free space
+            G = np.nan_to_num(G)
         speed = self.speeds(P, dt)
         self.at_goal = speed == 0
         active, link, vi, vj = self._constraints(P, clear)
@@ -294,9 +296,10 @@ class Controller:
             U = G.copy()
             dropped = np.zeros(self.n, bool)
             stopped = np.zeros(self.n, bool)
-            C, M = self._stack(link, vi, vj)
-            busy = np.flatnonzero(np.any(M, axis=1))
-            if busy.size:
+            if len(link):
+                C, M = self._stack(link, vi, vj)
+                busy = np.flatnonzero(np.any(M, axis=1))
+            if len(link) and busy.size:
                 U[busy], dropped[busy], stopped[busy] = compose_directions(
                     G[busy],
                     C[busy],
