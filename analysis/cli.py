@@ -142,7 +142,8 @@ def main() -> None:
       1  internal error (a bug: please report it)
       2  bad input (invalid scenario, missing or unreadable file) or bad
          usage; one line on stderr names the field and the reason
-      3  negative finding (check: verdict infeasible)
+      3  negative finding (simulate: outcome other than success, or a link
+         of G* broken at the start; check: verdict infeasible)
       4  check --simulate confirmed a counterexample
     """
 
