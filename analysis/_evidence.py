@@ -239,6 +239,8 @@ def robot_record(s: Scenario, w: NavfnWork, i: int) -> dict[str, Any]:
         reasons.append(f"{v.n_saddles} saddles for {v.n_obstacles} obstacles")
     if not v.index_ok:
         reasons.append(f"Poincare-Hopf index {v.index} != {1 - v.n_obstacles}")
+    if not w.certified[i]:
+        reasons.append("critical points not certified complete (validity unproven)")
     if w.flow_status[i] != "goal":
         reasons.append(f"descent from the start ends at a {w.flow_status[i]}")
     rec: dict[str, Any] = {
