@@ -321,6 +321,7 @@ class Controller:
             V, dropped, stopped = one_sided(
                 G, speed, self.links, link, vi, vj, N, nmask
             )
+        V = V + 0.0  # no negative zeros
         self.goal_directions = G
         self.active = active
         self.dropped_goal = dropped & ~self.at_goal

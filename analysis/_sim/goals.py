@@ -18,9 +18,7 @@ __all__ = ["GoalField"]
 class GoalField:
     """Navigation-function directions of ``n`` robots (one function each).
 
-    Uses :class:`navfn.NavigationFunctions` (one vectorized call) when the
-    installed ``navfn`` has it, else one :class:`navfn.NavigationFunction`
-    per robot.
+    One vectorized call of :class:`navfn.NavigationFunctions` per tick.
 
     Parameters
     ----------
@@ -41,19 +39,8 @@ class GoalField:
         self.world = world
         self.goals = np.asarray(goals, float).reshape(-1, 2)
         self.ks = np.broadcast_to(np.asarray(ks, float), (len(self.goals),))
-        batched = getattr(navfn, "NavigationFunctions", None)
-        self._batched = None if batched is None else batched(world, self.goals, self.ks)
-        self._each = None
-        if self._batched is None:
-            self._each = [
-                navfn.NavigationFunction(world, g, k)
-                for g, k in zip(self.goals, self.ks, strict=True)
-            ]
+        self.functions = navfn.NavigationFunctions(world, self.goals, self.ks)
 
     def direction(self, points: np.ndarray) -> np.ndarray:
         """Row ``i``: unit ``-grad phi_i(points[i])`` (0 at the goal), (n, 2)."""
-        if self._batched is not None:
-            return np.asarray(self._batched.direction(points), float)
-        return np.array(
-            [nf.direction(p) for nf, p in zip(self._each, points, strict=True)]
-        ).reshape(-1, 2)
+        return np.asarray(self.functions.direction(points), float)

@@ -306,3 +306,26 @@ def test_round_trip_with_non_finite_fields(tmp_path):
     assert r.min_robot_distance == np.inf
     r.save(tmp_path / "r.json")
     assert SimulationResult.load(tmp_path / "r.json") == r
+
+
+@settings(max_examples=6)
+@given(
+    st.floats(-1.0, 1.0),
+    st.floats(0.2, 1.5),
+    st.floats(-2.0, 2.0),
+    st.floats(-2.0, 2.0),
+)
+def test_margin_mode_never_loses_a_link_property(dy, gap, gy0, gy1):
+    """Random two-robot runs past a disk: the dense re-check never fails."""
+    starts = [[-4.0, 1.6 + dy], [-4.0 - gap, 1.6 + dy + gap]]
+    goals = [[4.0, gy0 + 0.1], [4.0 + gap, gy1 + 0.1]]
+    try:
+        s = scenario(DISK, starts, goals, [(0, 1)], dt=0.1, max_time=4.0)
+    except ScenarioError:
+        return
+    if not line_of_sight(DISK, *s.starts):
+        return
+    r = simulate(s)
+    ok, free_space = dense_link_check(DISK, r.positions, s.links, s.rho_max)
+    assert ok == [True] and free_space
+    assert r.outcome != "link_lost"
