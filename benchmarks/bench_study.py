@@ -56,13 +56,15 @@ def per_family(name: str, n: int) -> dict:
         row, _links = run_one(spec, i, "bench")
         rows.append(row)
     total = sum(r["trial_seconds"] for r in rows)
+    cpu = sum(r["trial_cpu_seconds"] for r in rows)
     split = {p: sum(r.get(p) or 0.0 for r in rows) for p in PARTS}
     return {
         "family": name,
         "trials": n,
         "errors": sum(r["status"] != "ok" for r in rows),
         "candidates": sum(bool(r.get("candidate")) for r in rows),
-        "trials_per_s_per_core": n / total,
+        "trials_per_s_per_core": n / cpu,
+        "trials_per_wall_s": n / total,
         "median_trial_seconds": statistics.median(r["trial_seconds"] for r in rows),
         "share": {p: split[p] / total for p in PARTS},
         "other_share": 1 - sum(split.values()) / total,
@@ -87,6 +89,11 @@ def bookkeeping(n: int) -> dict:
     }
 
 
+def _cpu(db: Path) -> float:
+    with StudyDB(db) as store:
+        return sum(r["trial_cpu_seconds"] or 0.0 for r in store.trials())
+
+
 def scaling(n: int, dask: bool) -> dict:
     out: dict = {}
     with tempfile.TemporaryDirectory() as d:
@@ -94,6 +101,7 @@ def scaling(n: int, dask: bool) -> dict:
             t = time.perf_counter()
             run_study(Path(d) / f"w{w}.db", "tiny", n, 1, workers=w)
             out[f"local_{w}_seconds"] = time.perf_counter() - t
+            out[f"local_{w}_cpu_seconds"] = _cpu(Path(d) / f"w{w}.db")
         out["speedup_2_workers"] = out["local_1_seconds"] / out["local_2_seconds"]
         if dask:
             from distributed import LocalCluster
@@ -115,6 +123,7 @@ def scaling(n: int, dask: bool) -> dict:
                     scheduler=cluster.scheduler_address,
                 )
                 out["dask_2_seconds"] = time.perf_counter() - t
+                out["dask_2_cpu_seconds"] = _cpu(Path(d) / "dask.db")
             out["dask_vs_local_2"] = out["dask_2_seconds"] / out["local_2_seconds"]
     out["trials"] = n
     return out
@@ -124,6 +133,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer trials")
     ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--only-scaling", action="store_true")
     ap.add_argument("--json", type=Path, help="also write the figures as JSON")
     a = ap.parse_args()
     sizes = (
@@ -137,7 +147,7 @@ def main() -> None:
         "families": [],
     }
     print(f"cores {res['cores']}, load average {res['load_average']}")
-    for name, n in sizes.items():
+    for name, n in ({} if a.only_scaling else sizes).items():
         f = per_family(name, n)
         res["families"].append(f)
         sh = ", ".join(
@@ -145,6 +155,7 @@ def main() -> None:
         )
         print(
             f"{name:12s} {n:3d} trials: {f['trials_per_s_per_core']:.3f} trials/s/core "
+            f"(CPU time; {f['trials_per_wall_s']:.3f}/s wall) "
             f"(median {f['median_trial_seconds']:.2f} s; {f['candidates']} candidates); "
             f"{sh}, other {100 * f['other_share']:.0f}%",
             flush=True,
@@ -167,12 +178,14 @@ def main() -> None:
         res["scaling"] = s
         line = (
             f"scaling ({s['trials']} tiny trials): 1 worker {s['local_1_seconds']:.1f} s, "
-            f"2 workers {s['local_2_seconds']:.1f} s, speed-up {s['speedup_2_workers']:.2f}x"
+            f"2 workers {s['local_2_seconds']:.1f} s, speed-up {s['speedup_2_workers']:.2f}x "
+            f"(trial CPU {s['local_1_cpu_seconds']:.1f} s vs {s['local_2_cpu_seconds']:.1f} s)"
         )
         if dask:
             line += (
                 f"; Dask LocalCluster 2x1 {s['dask_2_seconds']:.1f} s "
-                f"({s['dask_vs_local_2']:.2f}x the local pool)"
+                f"({s['dask_vs_local_2']:.2f}x the local pool; trial CPU "
+                f"{s['dask_2_cpu_seconds']:.1f} s)"
             )
         print(line)
     res["load_average_end"] = os.getloadavg()

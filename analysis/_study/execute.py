@@ -179,7 +179,7 @@ def run_one(
     >>> row["status"], len(links) == row["n_links"]
     ('ok', True)
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row: dict[str, Any] = {"trial": index, "status": "ok"}
     links: list[dict[str, Any]] = []
     try:
@@ -199,6 +199,7 @@ def run_one(
         row = error_row(index, f"{type(exc).__name__}: {exc}", **keep)
         links = []
     row["trial_seconds"] = time.perf_counter() - t0
+    row["trial_cpu_seconds"] = time.process_time() - c0
     row.update(worker=worker, host=_HOST, finished_at=_now())
     return row, links
 

@@ -72,6 +72,7 @@ TRIAL_COLUMNS: dict[str, str] = {
     "rerun_seconds": "REAL",
     "paper_seconds": "REAL",
     "trial_seconds": "REAL",
+    "trial_cpu_seconds": "REAL",
     "worker": "TEXT",
     "host": "TEXT",
     "attempts": "INTEGER",
