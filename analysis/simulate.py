@@ -13,6 +13,7 @@ reported with its exact time and depth.
 
 from __future__ import annotations
 
+from ._sim.certify import StepCheck
 from ._sim.controller import Controller
 from ._sim.loop import LinksBrokenAtStart, run
 from ._sim.result import EVENT_KINDS, OUTCOMES, RUN_SCHEMA, Event, SimulationResult
@@ -22,6 +23,7 @@ __all__ = [
     "Controller",
     "SimulationResult",
     "Event",
+    "StepCheck",
     "LinksBrokenAtStart",
     "RUN_SCHEMA",
     "EVENT_KINDS",
