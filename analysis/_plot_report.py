@@ -14,6 +14,7 @@ __all__ = ["plot_scenario", "plot_navfn", "plot_report"]
 
 _START, _GOAL = "tab:blue", "tab:green"
 _BAD = "tab:red"
+_MANY = 30  # robots or cycles: above this, label only what is offending
 _SEP_COLORS = ("tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive")
 
 
@@ -61,9 +62,13 @@ def _graph(ax, s, pos, color: str, label: str, marker: str, holds=None) -> None:
             lw=1.2 if ok else 2.0,
             zorder=3,
         )
-    ax.scatter(*pos.T, s=28, marker=marker, color=color, zorder=4, label=label)
-    for i, p in enumerate(pos):
-        ax.annotate(str(i), p, xytext=(3, 3), textcoords="offset points", fontsize=7)
+    ax.scatter(*pos.T, s=28 if len(pos) <= _MANY else 8, marker=marker,
+               color=color, zorder=4, label=label)  # fmt: skip
+    if len(pos) <= _MANY:  # beyond that the numbers would only hide the robots
+        for i, p in enumerate(pos):
+            ax.annotate(
+                str(i), p, xytext=(3, 3), textcoords="offset points", fontsize=7
+            )
 
 
 def plot_scenario(scenario, ax=None, at: str = "start"):
@@ -234,9 +239,12 @@ def plot_report(report, scenario, ax=None):
     _graph(ax, s, s.goals, _GOAL, "goal, G*", "s", hg)
     cyc = report.cycles
     witness = set((cyc.get("witness") or {}).get("cycles", []))
-    rows = []
-    for c in cyc.get("cycles", []):
+    rows, bad_rows = [], []
+    all_cycles = cyc.get("cycles", [])
+    for c in all_cycles:
         bad = c["index"] in witness or not (c["trivial_start"] and c["trivial_goal"])
+        if len(all_cycles) > 12 and not bad:
+            continue  # many cycles: draw and list only the offending ones
         for pos in (s.starts, s.goals):
             loop = _loop(pos, c["robots"])
             if bad:
@@ -247,15 +255,20 @@ def plot_report(report, scenario, ax=None):
                         color=_BAD if bad else "0.2", zorder=7,
                         bbox={"boxstyle": "round,pad=0.15", "fc": "white",
                               "ec": _BAD if bad else "0.5", "alpha": 0.85})  # fmt: skip
-        rows.append(
-            f"c{c['index']} ({'-'.join(map(str, c['robots']))}): "
-            f"{c['word_start_text']} -> {c['word_goal_text']}"
+        path = "-".join(map(str, c["robots"]))
+        path = path if len(path) <= 24 else path[:21] + "..."
+        (bad_rows if bad else rows).append(
+            f"c{c['index']} ({path}): {c['word_start_text']} -> {c['word_goal_text']}"
             + ("  NOT conjugate" if c["index"] in witness else "")
         )
-    if rows:
+    rows = bad_rows + rows
+    if all_cycles:
+        head = f"{len(all_cycles)} cycles, word at start -> goal"
+        if len(all_cycles) > 12:
+            head += f" ({len(bad_rows)} not trivial)" if bad_rows else ": all 1 -> 1"
         more = f"\n... {len(rows) - 12} more" if len(rows) > 12 else ""
-        ax.text(1.02, 0.0, "cycles, word at start -> goal:\n" + "\n".join(rows[:12])
-                + more, transform=ax.transAxes, fontsize=7, va="bottom",
+        ax.text(1.02, 0.0, head + (":\n" if rows else "") + "\n".join(rows[:12]) + more,
+                transform=ax.transAxes, fontsize=7, va="bottom",
                 family="monospace")  # fmt: skip
     work = report.work
     named: list[int] = []
