@@ -212,7 +212,9 @@ def navfn_work(
     kint = None
     if k_intervals:
         kint = [
-            navfn.valid_k_intervals(s.world, g, min(1.0, float(k)), max(b, float(k)))
+            navfn.valid_k_intervals(
+                s.world, g, min(1.0, float(k)), max(b if math.isfinite(b) else 1e3, k)
+            )
             for g, k, b in zip(s.goals, ks, kb, strict=True)
         ]
     words: list[Word | None] = []
