@@ -10,6 +10,7 @@ counterexample; otherwise it is reported as a discretisation artefact.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from topo import SwarmlinkError
@@ -40,6 +41,19 @@ def _infeasible_on(result, covered: set[tuple[int, int]]) -> list[list[int]]:
     return [list(lk) for lk in sorted(hit)]
 
 
+def _json_safe(x: Any) -> Any:
+    """Plain JSON types; a non-finite float becomes None."""
+    if isinstance(x, dict):
+        return {str(k): _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    if hasattr(x, "tolist"):
+        return _json_safe(x.tolist())
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
 def _failure(run: dict[str, Any]) -> str:
     parts = [] if run["outcome"] == "success" else [f"outcome {run['outcome']}"]
     if run["infeasible_on_covered"]:
@@ -57,7 +71,7 @@ def _run(simulate, s, label: str, covered, **kw) -> tuple[dict[str, Any], Any]:
         "goal_tolerance": opts.get("goal_tolerance"),
         "outcome": res.outcome,
         "infeasible_on_covered": _infeasible_on(res, covered),
-        "summary": res.summary(),
+        "summary": _json_safe(res.summary()),
     }
     return run, res
 
