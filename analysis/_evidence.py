@@ -161,29 +161,14 @@ class NavfnWork:
     words: list[Word | None] = field(default_factory=list)
 
 
-def _flow_results(nfs: list, starts: np.ndarray, cps: list[list], tol: float):
-    """Descent paths with their end status (goal, minimum, saddle, ...)."""
-    trace = getattr(navfn, "trace_flows", None)
-    if trace is not None:
-        res = trace(nfs, starts, tol=tol)
-        return (
-            [np.asarray(r.path, dtype=float) for r in res],
-            [getattr(r.status, "value", str(r.status)) for r in res],
-            [str(r.message or "") for r in res],
-        )
-    paths = navfn.flow_paths(nfs, starts, tol=tol)
-    status, msgs = [], []
-    for nf, p, c in zip(nfs, paths, cps, strict=True):
-        end = p[-1]
-        if np.array_equal(end, nf.goal):
-            status.append("goal")
-            msgs.append("")
-            continue
-        near = [x for x in c if np.hypot(*(x.position - end)) <= 1e-6 * nf.R0]
-        kind = near[0].kind if near else "failed"
-        status.append(kind if kind in ("minimum", "saddle", "maximum") else "failed")
-        msgs.append(f"descent ends at {_pt(end)}")
-    return paths, status, msgs
+def _flow_results(nfs: list, starts: np.ndarray, tol: float):
+    """Descent paths with their end status (``navfn.FlowStatus`` values)."""
+    res = navfn.trace_flows(nfs, starts, tol=tol)
+    return (
+        [np.asarray(r.path, dtype=float) for r in res],
+        [r.status.value for r in res],
+        [str(r.message or "") for r in res],
+    )
 
 
 def navfn_work(
@@ -207,7 +192,7 @@ def navfn_work(
     val = [navfn.validity(nf, c) for nf, c in zip(nfs, cps, strict=True)]
     saddles = [[c for c in cc if c.kind == "saddle"] for cc in cps]
     seps = navfn.separatrices_many(nfs, saddles=saddles, tol=tol)
-    paths, status, msgs = _flow_results(nfs, s.starts, cps, tol)
+    paths, status, msgs = _flow_results(nfs, s.starts, tol)
     kb = [float(navfn.k_bound(s.world, g)) for g in s.goals]
     kint = None
     if k_intervals:
