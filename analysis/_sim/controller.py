@@ -132,10 +132,14 @@ class Controller:
         """Forget everything from earlier ticks."""
         L, n = len(self.links), self.n
         p = np.array(self.scenario.starts, float)
-        self._ol_point = p[self.links[:, 0]].copy() if L else np.zeros((0, 2))
-        self._ol_dir = (
-            (p[self.links[:, 1]] - p[self.links[:, 0]]) if L else np.zeros((0, 2))
-        )
+        self._ol_point = np.zeros((L, 2))
+        self._ol_dir = np.zeros((L, 2))
+        if L:  # the links' lines at the start (the first tick replaces them)
+            from ..potentials import occlusion_line
+
+            ol = occlusion_line(p[self.links[:, 0]], p[self.links[:, 1]])
+            self._ol_point = np.array(ol.point, float).reshape(L, 2)
+            self._ol_dir = np.array(ol.direction, float).reshape(L, 2)
         self.velocities = np.zeros((n, 2))
         self.goal_directions = np.zeros((n, 2))
         self.active = np.zeros((L, 2), bool)
@@ -144,6 +148,7 @@ class Controller:
         self.at_goal = np.zeros(n, bool)
         self.ticks = 0
         self._robot_clear = None
+        self._no_normals = None
 
     # ------------------------------------------------------------- pieces
     def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
@@ -155,7 +160,12 @@ class Controller:
         )
         return np.where(d <= c.goal_tolerance, 0.0, s)
 
-    def _constraints(self, P: np.ndarray, clear: np.ndarray | None = None):
+    def _constraints(
+        self,
+        P: np.ndarray,
+        clear: np.ndarray | None = None,
+        dist: np.ndarray | None = None,
+    ):
         """Active link constraints at ``P``.
 
         Returns ``active`` (L, 2) (range, LOS per link) and the constraints
@@ -177,9 +187,10 @@ class Controller:
         if self.mode == "margin":
             c = self.control
             # range: only links that may be within the margin are passed on
-            e = qj - qi
-            d = np.hypot(e[:, 0], e[:, 1])
-            rows = np.flatnonzero(~(d < self.rho_max - c.range_margin - _SLACK))
+            if dist is None:
+                e = qj - qi
+                dist = np.hypot(e[:, 0], e[:, 1])
+            rows = np.flatnonzero(~(dist < self.rho_max - c.range_margin - _SLACK))
             z = np.zeros((0, 2))
             ri = rj = li = lj = z
             if rows.size:
@@ -223,6 +234,19 @@ class Controller:
         vj = -np.concatenate([gj[r0], hj[r1]])
         return active, link, vi + 0.0, vj + 0.0
 
+    def _set_occlusion(self, link: int, qi: np.ndarray, qj: np.ndarray) -> None:
+        """Paper mode: remember ``OL`` of ``link`` as the line through qi, qj.
+
+        :meth:`step` alone keeps the line of the last tick with line of
+        sight; the simulator, which knows the exact instant it was lost,
+        sets it there.
+        """
+        from ..potentials import occlusion_line
+
+        ol = occlusion_line(np.asarray(qi, float), np.asarray(qj, float))
+        self._ol_point[link] = ol.point
+        self._ol_dir[link] = ol.direction
+
     def _stack(self, link, vi, vj):
         """Scatter constraint rows into per-robot stacks (n, P, 2), (n, P)."""
         n = self.n
@@ -247,13 +271,20 @@ class Controller:
 
         c = self.control
         margin = max(c.los_margin, c.max_speed * self._dt)
+        rc = self._robot_clear
+        near = np.arange(self.n) if rc is None else np.flatnonzero(~(rc > margin))
+        if near.size == 0:
+            if self._no_normals is None:
+                M = self.world.n_obstacles
+                self._no_normals = (
+                    np.zeros((self.n, M + 1, 2)),
+                    np.zeros((self.n, M + 1), bool),
+                )
+            return self._no_normals
         M = self.world.n_obstacles
         N = np.zeros((self.n, M + 1, 2))
         mask = np.zeros((self.n, M + 1), bool)
-        rc = self._robot_clear
-        near = np.arange(self.n) if rc is None else np.flatnonzero(~(rc > margin))
-        if near.size:
-            N[near], mask[near] = obstacle_constraints(self.world, P[near], margin)
+        N[near], mask[near] = obstacle_constraints(self.world, P[near], margin)
         return N, mask
 
     # --------------------------------------------------------------- step
@@ -274,7 +305,9 @@ class Controller:
         """
         return self._step(positions, dt)
 
-    def _step(self, positions, dt: float, clear=None, robot_clear=None) -> np.ndarray:
+    def _step(
+        self, positions, dt: float, clear=None, robot_clear=None, dist=None
+    ) -> np.ndarray:
         """:meth:`step`, with the link and robot clearances at ``positions``
         when the caller has them (the simulator does)."""
         P = np.asarray(positions, dtype=float).reshape(self.n, 2)
@@ -285,7 +318,7 @@ class Controller:
             G = np.nan_to_num(G)
         speed = self.speeds(P, dt)
         self.at_goal = speed == 0
-        active, link, vi, vj = self._constraints(P, clear)
+        active, link, vi, vj = self._constraints(P, clear, dist)
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
             from ..direction import compose_directions

@@ -119,7 +119,8 @@ class _LinkTracker:
             self.others -= move * (1 + 1e-12) + 1e-15
             k = self.nearest
             a, b = P1[links[:, 0]], P1[links[:, 1]]
-            self.clear = segment_point_distance(a, b, w.centers[k]) - w.radii[k]
+            self.clear = segment_point_distance(a, b, w.centers[k])
+            self.clear -= w.radii[k]
             redo = np.flatnonzero(~(self.others > self.clear))
             if redo.size:
                 self._full(P1, redo)
@@ -314,7 +315,7 @@ def run(
                 redo = np.flatnonzero(~(robot_clear > robot_near))
                 if redo.size:
                     robot_clear[redo] = _robot_clearance(world, P[redo])
-            V = ctl._step(P, dt, clear=clear, robot_clear=robot_clear)
+            V = ctl._step(P, dt, clear=clear, robot_clear=robot_clear, dist=dist)
             V[reached] = 0.0
             infeasible = (ctl.dropped_goal | ctl.stopped) & ~reached
             infeasible_robot += infeasible
@@ -325,7 +326,8 @@ def run(
                     infeasible[links[:, 0]] | infeasible[links[:, 1]]
                 ) & act_link
                 infeasible_counts += inf_link
-            for i in np.flatnonzero(infeasible & ~prev_infeasible):
+            onset = infeasible & ~prev_infeasible
+            for i in np.flatnonzero(onset) if onset.any() else ():
                 dropped = ["goal", "constraints"] if ctl.stopped[i] else ["goal"]
                 inc = (
                     np.flatnonzero(((links[:, 0] == i) | (links[:, 1] == i)) & act_link)
@@ -358,10 +360,11 @@ def run(
                 clear0=clear,
                 robot_clear0=robot_clear,
             )
-            if np.any(scale < 1):
+            if scale.min(initial=1.0) < 1:
                 shortened += 1
             collide = ~np.isnan(first.robot_t)
-            for i in np.flatnonzero(collide & ~prev_collide):
+            onset = collide & ~prev_collide
+            for i in np.flatnonzero(onset) if onset.any() else ():
                 ob = int(first.robot_obstacle[i])
                 events.append(
                     Event(
@@ -376,8 +379,8 @@ def run(
                     )
                 )
             prev_collide = collide
-            moved = np.any(P1 != P, axis=1)
-            if not np.any(moved & ~reached):
+            moved = (P1[:, 0] != P[:, 0]) | (P1[:, 1] != P[:, 1])
+            if not (moved & ~reached).any():
                 outcome = "blocked"
                 why = {
                     "stopped": [int(i) for i in np.flatnonzero(ctl.stopped & ~reached)],
@@ -415,6 +418,17 @@ def run(
             if not margin_mode and L:
                 for li in np.flatnonzero(newly):
                     tl = t + float(check.link_t[li]) * dt
+                    if clear[li] < 0:
+                        # the occlusion line: the link's line at the exact
+                        # instant line of sight was lost (tangent to the
+                        # obstacle), not at the last tick
+                        ts = float(check.link_t[li])
+                        a, b = links[li]
+                        ctl._set_occlusion(
+                            li,
+                            P_prev[a] + ts * (P[a] - P_prev[a]),
+                            P_prev[b] + ts * (P[b] - P_prev[b]),
+                        )
                     reason = []
                     if dist[li] > rho:
                         reason.append("range")
