@@ -161,7 +161,7 @@ class NavfnWork:
     words: list[Word | None] = field(default_factory=list)
 
 
-def _flow_results(nfs: list, starts: np.ndarray, tol: float):
+def _flow_results(nfs, starts: np.ndarray, tol: float):
     """Descent paths with their end status (``navfn.FlowStatus`` values)."""
     res = navfn.trace_flows(nfs, starts, tol=tol)
     return (
@@ -177,10 +177,8 @@ def navfn_work(
     """All navigation-function work of the report, batched across robots."""
     assert isinstance(s.world, SphereWorld)
     ks = s.robot_k
-    nfs = [
-        navfn.NavigationFunction(s.world, g, float(k))
-        for g, k in zip(s.goals, ks, strict=True)
-    ]
+    F = navfn.NavigationFunctions(s.world, s.goals, ks)  # one batch for the flows
+    nfs = [F[i] for i in range(len(F))]  # one function per robot: critical points
     cps, cert = [], []
     for nf in nfs:
         with warnings.catch_warnings(record=True) as caught:
@@ -191,8 +189,8 @@ def navfn_work(
         )
     val = [navfn.validity(nf, c) for nf, c in zip(nfs, cps, strict=True)]
     saddles = [[c for c in cc if c.kind == "saddle"] for cc in cps]
-    seps = navfn.separatrices_many(nfs, saddles=saddles, tol=tol)
-    paths, status, msgs = _flow_results(nfs, s.starts, tol)
+    seps = navfn.separatrices_many(F, saddles=saddles, tol=tol)
+    paths, status, msgs = _flow_results(F, s.starts, tol)
     kb = [float(navfn.k_bound(s.world, g)) for g in s.goals]
     kint = None
     if k_intervals:
