@@ -34,6 +34,20 @@ def _simulation_lines(sim: dict[str, Any]) -> list[str]:
     return out
 
 
+def _simulated(report) -> str:
+    sim = report.simulation
+    if sim is None:
+        return ""
+    if not sim["runs"]:
+        return "  (not simulated)"
+    out = f"  (simulated: {sim['runs'][0]['outcome']}"
+    if report.counterexample:
+        out += "; COUNTEREXAMPLE confirmed"
+    elif sim["artefact"]:
+        out += "; discretisation artefact"
+    return out + ")"
+
+
 def format_report(report, name: str) -> str:
     """Verdict, compact table of checks, per-link table, details."""
     sm = report.summary
@@ -41,7 +55,7 @@ def format_report(report, name: str) -> str:
     lines = [
         f"{name}: {sm['n_robots']} robots, {sm['n_links']} links, "
         f"{sm['n_obstacles']} obstacles ({world})",
-        f"verdict: {report.verdict.upper()}",
+        f"verdict: {report.verdict.upper()}" + _simulated(report),
     ]
     lines += [f"  {r}" for r in report.reasons]
     lines += ["", f"{'check':<20} {'status':<7} {'effect':<11} detail"]

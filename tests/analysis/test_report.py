@@ -518,3 +518,28 @@ def test_batched_crossings_equal_navfn_crosses_separatrix(a, b, r, on_vertex):
     for (sad, point, branch, t), c in zip(got, ref, strict=True):
         assert sad is c.saddle and branch == c.branch and t == c.t
         assert np.array_equal(point, c.point) and sad.obstacle == c.obstacle
+
+
+def test_readme_documents_exactly_the_json_keys():
+    import re
+
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    part = readme[readme.index("**`--json`** prints one object") :]
+    part = part[: part.index("**`--simulate`**")]
+    keys = set()
+    for row in re.findall(r"^\| (`[^|]+`) \|", part, flags=re.M):
+        keys.update(re.findall(r"`([a-z_]+)`", row))
+    assert keys == TOP_KEYS
+    d = feasibility_report(split_pair()).to_dict()
+    for k in ("links", "robots"):  # every documented per-item key is emitted
+        row = next(r for r in part.splitlines() if r.startswith(f"| `{k}` |"))
+        documented = set(re.findall(r"`([a-z_]+)`", row.split("|")[2]))
+        emitted = set(d[k][0]) | {
+            sub for v in d[k][0].values() if isinstance(v, dict) for sub in v
+        }
+        emitted |= {sub for v in d[k][0].values() if isinstance(v, list) and v
+                    and isinstance(v[0], dict) for sub in v[0]}  # fmt: skip
+        assert emitted <= documented | {"k_intervals", "k_in_valid_interval"}, (
+            k,
+            emitted - documented,
+        )
