@@ -612,6 +612,24 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
                      "**yes**" if bad else "no", replay])  # fmt: skip
     L += table(["family", "covered trials", "confirmed counterexamples", "how they fail",
                 "refuted", "replay (first one)"], rows)  # fmt: skip
+    add("**Which part of the conclusion fails?**  The conclusion has two parts. "
+        "(a) *a feasible direction always exists*: refuted by a confirmed covered "
+        "trial whose first run logged an `infeasible_direction` on a covered link; "
+        "(b) *the link is kept and both robots reach their goals*: refuted by a "
+        "confirmed covered trial whose run and rerun both end other than "
+        "`success` (the outcomes table shows which outcomes).")  # fmt: skip
+    add("")
+    rows = []
+    for fam, d in data.items():
+        cov = [r for r in d["trials"] if r["verdict"] == "covered" and confirmed(r)]
+        a = [r["trial"] for r in cov if r["infeasible_on_covered"]]
+        b = [r["trial"] for r in cov if str(r["outcome"]) != "success"
+             and str(r["rerun_outcome"]) != "success"]  # fmt: skip
+        rows.append([f"`{fam}`", len(a), "**yes**" if a else "no",
+                     len(b), "**yes**" if b else "no",
+                     ", ".join(map(str, sorted(set(a) | set(b))[:12])) or "-"])  # fmt: skip
+    L += table(["family", "(a) trials", "(a) refuted", "(b) trials", "(b) refuted",
+                "trial indices"], rows)  # fmt: skip
     add("**Does hypothesis 1 matter?**  Rule: yes on a family when the confirmed "
         "failure rate of trials that are `open` only because of hypothesis 1 and "
         "that of `covered` trials have disjoint 99% intervals; *no evidence* when "
@@ -628,6 +646,27 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
     L += table(
         ["family", "open only because of H1", "covered", "hypothesis 1 matters"], rows
     )
+    add("**Does `flow_same_side` matter among covered trials?**  Rule: yes on a "
+        "family when the confirmed failure rates of `covered` trials whose "
+        "`flow_same_side` check passes and of those where it fails have disjoint "
+        "99% intervals; *no evidence* when they overlap; *undecided* when a group "
+        "is empty.")  # fmt: skip
+    add("")
+    rows = []
+    for fam, d in data.items():
+        cov = [r for r in d["trials"] if r["verdict"] == "covered"]
+        g = {
+            st: [r for r in cov if (r["checks"] or {}).get("flow_same_side") == st]
+            for st in ("pass", "fail")
+        }
+        kp, kf = sum(map(confirmed, g["pass"])), sum(map(confirmed, g["fail"]))
+        dj = disjoint((kp, len(g["pass"])), (kf, len(g["fail"])))
+        ans = {None: "undecided", True: "**yes**", False: "no evidence"}[dj]
+        rows.append(
+            [f"`{fam}`", rate(kp, len(g["pass"])), rate(kf, len(g["fail"])), ans]
+        )
+    L += table(["family", "covered, flow_same_side pass", "covered, flow_same_side fail",
+                "flow_same_side matters"], rows)  # fmt: skip
     add("**Which condition best predicts a link's success?**  Rule: per family, "
         "the condition (hypothesis 1, `flow_same_side`, or both) with the fewest "
         "misclassified links FP + FN in the per-link table above; ties are named "
