@@ -12,7 +12,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import shapely
 
 from topo import (
     Disk,
@@ -69,29 +68,9 @@ def _make_world(boundary: Disk, obstacles: Sequence, path: str = "world") -> Wor
         raise ScenarioError(f"{path}.{exc.field}", exc.reason) from None
 
 
-def _signed_distances(world: World, p: np.ndarray) -> np.ndarray:
-    """Signed distance of point ``p`` to each obstacle, in obstacle order.
-
-    The sign is exact (that of :meth:`topo.World.contains`): negative inside,
-    exactly 0 on the boundary, positive outside.
-    """
-    out = np.empty(world.n_obstacles)
-    if len(world.disk_index):
-        mag = np.abs(np.hypot(*(p - world.disk_centers).T) - world.disk_radii)
-        sg = circle_sign(p, world.disk_centers, world.disk_radii)[0]
-        out[world.disk_index] = sg * np.maximum(mag, 2.0**-1074)
-    for i, poly in zip(world.polygon_index, world.polygons, strict=True):
-        dist = max(shapely.distance(shapely.Point(p), poly.geometry.exterior), 2**-1074)
-        if shapely.contains_xy(poly.geometry, p[0], p[1]):
-            out[i] = -dist
-        else:
-            out[i] = 0.0 if shapely.intersects_xy(poly.geometry, p[0], p[1]) else dist
-    return out
-
-
 def _point_problem(world: World, p: np.ndarray) -> str:
     """Why ``p`` is not strictly in free space (``clearance(p) <= 0``)."""
-    s = _signed_distances(world, p)
+    s = world.obstacle_distances(p)  # exact signs, as World.contains
     for i in np.flatnonzero(s < 0):
         return f"inside obstacle {i}"
     for i in np.flatnonzero(s == 0):

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels as _k
 from .function import NavigationFunction
 
 __all__: list[str] = []
@@ -40,33 +41,34 @@ NEWTON_IT = 8
 
 
 class Split:
-    """``F(q, k)``, ``H(q, k)`` and ``dF/du`` for any ``k`` from one ``psi_1``.
+    """``F(q, k)``, ``H(q, k)`` and ``dF/du`` at points with a ``k`` per row.
 
-    Uses ``grad psi_k = grad psi_1 + (k - 1) g`` and
-    ``hess psi_k = hess psi_1 + (k - 1) grad g`` (psi is linear in ``k``), so
-    every ``k`` shares one :class:`NavigationFunction`.
+    ``F = grad psi_k = k g - grad log beta`` with ``g = grad log gamma``
+    (psi is linear in ``k``) and ``dF/du = k g``, from the psi kernel with
+    one ``k`` per row.
     """
 
     def __init__(self, world, goal) -> None:
-        self.nf1 = NavigationFunction(world, goal, 1.0)
-        self.goal = self.nf1.goal
-        self.c0 = self.nf1.c0
-        self.L = self.nf1.R0
+        nf = NavigationFunction(world, goal, 1.0)  # validates world and goal
+        self.world = world
+        self.geo = _k.geometry(world)
+        self.goal = nf.goal
+        self.c0 = self.geo.c0
+        self.L = self.geo.R0
+        self.gc = self.goal - self.c0
 
     def eval(self, q: np.ndarray, k: np.ndarray, hess: bool = True):
         """``(F, H, Fu, ok)`` for points ``q`` (B, 2) at ``k`` (B,)."""
-        d = q - self.goal
-        gam = np.sum(d * d, axis=1)
+        p = _k.evaluate(
+            self.geo, q - self.c0, self.gc, k, 2 if hess else 1, value=False
+        )
+        F, H, gam = p["gpsi"], p["hpsi"], p["gam"]
         with np.errstate(divide="ignore", invalid="ignore"):
-            g = 2.0 * d / gam[:, None]
-        F = self.nf1.psi_gradient(q) + (k - 1.0)[:, None] * g
-        ok = np.all(np.isfinite(F), axis=1) & (gam > 0)
-        H = None
+            g = 2.0 * p["d"] / gam[:, None]
+        F[~p["ok"]] = np.nan  # outside open free space, as psi_gradient
+        ok = p["ok"] & (gam > 0) & np.all(np.isfinite(F), axis=1)
         if hess:
-            jg = -g[:, :, None] * g[:, None, :]
-            jg[:, 0, 0] += 2.0 / gam
-            jg[:, 1, 1] += 2.0 / gam
-            H = self.nf1.psi_hessian(q) + (k - 1.0)[:, None, None] * jg
+            H[~p["ok"]] = np.nan
             ok &= np.all(np.isfinite(H), axis=(1, 2))
         return F, H, k[:, None] * g, ok
 
@@ -164,7 +166,7 @@ def trace(split: Split, q: np.ndarray, k: np.ndarray, u_lo: float, u_hi: float):
         xn, conv, its = split.correct(pred, t[idx], pred)
         good = conv.copy()
         q_new = c0 + L * xn[:, :2]
-        good &= np.asarray(split.nf1.world.contains(q_new), dtype=bool)
+        good &= np.asarray(split.world.contains(q_new), dtype=bool)
         drift = np.linalg.norm(xn - pred, axis=1)
         good &= drift <= MAX_DRIFT * h[idx]
         tn = np.zeros_like(pred)
@@ -285,17 +287,9 @@ def slice_points(branches, k: float) -> np.ndarray:
 def polish_at_k(split: Split, q: np.ndarray, k: float, iters: int = 30):
     """Newton on ``F(., k) = 0`` from points ``q`` (P, 2); NaN where it fails."""
     q = np.array(q, dtype=float).reshape(-1, 2)
-    kk = np.full(len(q), float(k))
-    for _ in range(iters):
-        F, H, _, ok = split.eval(q, kk)
-        dq = np.full_like(q, np.nan)
-        if ok.any():
-            try:
-                dq[ok] = np.linalg.solve(H[ok], -F[ok][:, :, None])[:, :, 0]
-            except np.linalg.LinAlgError:
-                pass
-        q = q + dq
-        if np.all(~np.isfinite(dq) | (np.abs(dq) < 1e-13 * split.L)):
-            break
-    q[~np.asarray(split.nf1.world.contains(np.nan_to_num(q, nan=1e300)))] = np.nan
+    y, _ = _k.newton(
+        split.geo, q - split.c0, split.gc, float(k), iters, tol=1e-13, nan_failed=True
+    )
+    q = y + split.c0
+    q[~np.asarray(split.world.contains(np.nan_to_num(q, nan=1e300)))] = np.nan
     return q

@@ -87,17 +87,65 @@ def geometry(world) -> Geometry:
     return Geometry(c0, R0, cc, radii, r2, caug, c1, float(fix_thr))
 
 
-def setup(nf) -> None:
-    """Set the centred arrays other modules still read on ``nf`` (from ``__init__``)."""
-    geo = nf._geo
-    nf._cc = geo.cc
-    nf._gc = nf.goal - geo.c0
-    nf._vg = geo.cc - nf._gc  # goal -> obstacle centre
-    nf._vgn = np.hypot(nf._vg[:, 0], nf._vg[:, 1])
-    nf._caug = geo.caug
-    nf._c1 = geo.c1
-    nf._r2 = geo.r2
-    nf._fix_thr = geo.fix_thr
+@dataclass(frozen=True, eq=False)
+class Psi:
+    """One psi: a :class:`Geometry` with its centred goal and ``k``.
+
+    What the critical-point certificate reads (build it with :func:`psi_of`).
+
+    Attributes
+    ----------
+    geo : Geometry
+    gc : ndarray, shape (2,)
+        Goal minus ``geo.c0``.
+    k : float
+    vg : ndarray, shape (M, 2)
+        Goal -> obstacle centre (centred coordinates).
+    vgn : ndarray, shape (M,)
+        Their lengths.
+    """
+
+    geo: Geometry
+    gc: np.ndarray
+    k: float
+    vg: np.ndarray
+    vgn: np.ndarray
+
+    @property
+    def R0(self) -> float:
+        """Workspace radius."""
+        return self.geo.R0
+
+    @property
+    def c0(self) -> np.ndarray:
+        """Workspace centre."""
+        return self.geo.c0
+
+    @property
+    def cc(self) -> np.ndarray:
+        """Obstacle centres minus ``c0``."""
+        return self.geo.cc
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Obstacle radii."""
+        return self.geo.radii
+
+    @property
+    def r2(self) -> np.ndarray:
+        """Squared obstacle radii."""
+        return self.geo.r2
+
+
+def psi_of(geo: Geometry, goal, k: float) -> Psi:
+    """The :class:`Psi` of goal ``goal`` (world coordinates) and ``k``."""
+    gc = np.asarray(goal, dtype=float) - geo.c0
+    vg = geo.cc - gc
+    for a in (gc, vg):
+        a.setflags(write=False)
+    vgn = np.hypot(vg[:, 0], vg[:, 1])
+    vgn.setflags(write=False)
+    return Psi(geo, gc, float(k), vg, vgn)
 
 
 def _col(k):
@@ -168,14 +216,20 @@ def grad_log_beta(geo: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return out, ok
 
 
-def derivs(geo: Geometry, q: np.ndarray, hess: bool):
-    """Precise ``(log beta, grad log beta, hess log beta | None, free)``."""
+def derivs(
+    geo: Geometry, q: np.ndarray, hess: bool, *, logs: bool = True, scale: bool = False
+):
+    """Precise ``(log beta | None, grad log beta, hess log beta | None, free, extra)``.
+
+    ``extra`` is None, or with ``scale`` the pair ``(clearance (N,), sum of
+    |grad log beta_j| (N,))`` (the certificate's rounding scale).
+    """
     n = len(q)
     d0 = np.hypot(q[:, 0], q[:, 1])
     b0 = (geo.R0 - d0) * (geo.R0 + d0)
     ok = b0 > 0
     with np.errstate(divide="ignore", invalid="ignore"):
-        lb = np.log(np.abs(b0))
+        lb = np.log(np.abs(b0)) if logs else None
         w0 = 2.0 / b0
         g = q * (-w0)[:, None]
         h = None
@@ -185,6 +239,9 @@ def derivs(geo: Geometry, q: np.ndarray, hess: bool):
             h[:, 0, 0] = -w0 - ww * q[:, 0] ** 2
             h[:, 1, 1] = -w0 - ww * q[:, 1] ** 2
             h[:, 0, 1] = -ww * q[:, 0] * q[:, 1]
+        if scale:
+            clear = geo.R0 - d0
+            tabs = w0 * d0
         for s in range(0, n if len(geo.radii) else 0, CHUNK):
             e = min(n, s + CHUNK)
             dx = q[s:e, 0, None] - geo.cc[None, :, 0]
@@ -192,7 +249,8 @@ def derivs(geo: Geometry, q: np.ndarray, hess: bool):
             dj = np.sqrt(dx * dx + dy * dy)
             bj = (dj - geo.radii) * (dj + geo.radii)
             ok[s:e] &= bj.min(axis=1) > 0
-            lb[s:e] += np.log(np.abs(bj)).sum(axis=1)
+            if logs:
+                lb[s:e] += np.log(np.abs(bj)).sum(axis=1)
             w = 2.0 / bj
             wx, wy = w * dx, w * dy
             g[s:e, 0] += wx.sum(axis=1)
@@ -202,9 +260,12 @@ def derivs(geo: Geometry, q: np.ndarray, hess: bool):
                 h[s:e, 0, 0] += ws - (wx * wx).sum(axis=1)
                 h[s:e, 1, 1] += ws - (wy * wy).sum(axis=1)
                 h[s:e, 0, 1] -= (wx * wy).sum(axis=1)
+            if scale:
+                clear[s:e] = np.minimum(clear[s:e], (dj - geo.radii).min(axis=1))
+                tabs[s:e] += (w * dj).sum(axis=1)
         if hess:
             h[:, 1, 0] = h[:, 0, 1]
-    return lb, g, h, ok
+    return lb, g, h, ok, ((clear, tabs) if scale else None)
 
 
 def psi(geo: Geometry, q: np.ndarray, gc, k) -> np.ndarray:
@@ -240,15 +301,52 @@ def direction(geo: Geometry, q: np.ndarray, gc, k) -> np.ndarray:
     return u
 
 
-def psi_parts(geo: Geometry, q: np.ndarray, gc, k, hess: bool):
-    """psi with its gradient (and Hessian) plus the shared pieces."""
-    lb, gb, hb, ok = derivs(geo, q, hess)
+def evaluate(
+    geo: Geometry,
+    q: np.ndarray,
+    gc,
+    k,
+    order: int = 2,
+    *,
+    value: bool = True,
+    scale: bool = False,
+) -> dict:
+    """The psi kernel: psi and its derivatives up to ``order`` at the rows of ``q``.
+
+    Parameters
+    ----------
+    geo : Geometry
+    q : ndarray, shape (N, 2)
+        Points relative to ``geo.c0``.
+    gc : ndarray, shape (2,) or (N, 2)
+        The goal relative to ``geo.c0``, or one per row.
+    k : float or ndarray, shape (N,)
+    order : {1, 2}
+        1: gradient; 2: gradient and Hessian.
+    value : bool
+        Also psi itself (the logs).
+    scale : bool
+        Also the clearance and the sum of the gradient terms' magnitudes.
+
+    Returns
+    -------
+    dict
+        ``d`` (q - goal), ``gam``, ``ok`` (open free space), ``gb`` / ``gpsi``
+        (grad log beta / grad psi), ``hb`` / ``hpsi`` (Hessians, None unless
+        ``order == 2``), ``lb`` / ``lg`` / ``psi`` (None unless ``value``),
+        ``clear`` / ``tabs`` (None unless ``scale``).  Not masked outside
+        free space.
+    """
+    hess = order >= 2
+    lb, gb, hb, ok, extra = derivs(geo, q, hess, logs=value, scale=scale)
     d = q - gc
     kc = _col(k)
     gam = d[:, 0] ** 2 + d[:, 1] ** 2
+    lg = psi = clear = tabs = None
     with np.errstate(divide="ignore", invalid="ignore"):
-        lg = np.log(gam)
-        psi = k * lg - lb
+        if value:
+            lg = np.log(gam)
+            psi = k * lg - lb
         gl = 2.0 * d / gam[:, None]
         gpsi = kc * gl - gb
         hpsi = None
@@ -259,6 +357,9 @@ def psi_parts(geo: Geometry, q: np.ndarray, gc, k, hess: bool):
             hpsi[:, 1, 1] += ik
             k3 = k if np.ndim(k) == 0 else np.asarray(k)[:, None, None]
             hpsi -= k3 * gl[:, :, None] * gl[:, None, :]
+        if scale:
+            clear, tb = extra
+            tabs = 2.0 * k / np.sqrt(gam) + tb
     return dict(
         d=d,
         gam=gam,
@@ -270,12 +371,14 @@ def psi_parts(geo: Geometry, q: np.ndarray, gc, k, hess: bool):
         psi=psi,
         gpsi=gpsi,
         hpsi=hpsi,
+        clear=clear,
+        tabs=tabs,
     )
 
 
 def psi_hessian(geo: Geometry, q: np.ndarray, gc, k) -> np.ndarray:
     """psi's Hessian (N, 2, 2); NaN at the goal and outside open free space."""
-    p = psi_parts(geo, q, gc, k, hess=True)
+    p = evaluate(geo, q, gc, k, 2, value=False)
     h = p["hpsi"]
     h[~p["ok"]] = np.nan
     return h
@@ -283,7 +386,7 @@ def psi_hessian(geo: Geometry, q: np.ndarray, gc, k) -> np.ndarray:
 
 def phi_parts(geo: Geometry, q: np.ndarray, gc, k: float, hess: bool):
     """psi's parts plus ``(phi, 1 - s, phi / gamma, -log s)`` with ``s = phi**k``."""
-    p = psi_parts(geo, q, gc, k, hess)
+    p = evaluate(geo, q, gc, k, 2 if hess else 1)
     psi = p["psi"]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         sp_pos = softplus(psi)  # -log(1 - s)
@@ -317,3 +420,129 @@ def phi_hessian(k: float, p: dict, phi, one_ms, pg, sp_neg) -> np.ndarray:
         t2 = (phi / k)[:, None, None] * (c[:, None, None] * gg - hb)
     t2[at_goal] = 0.0
     return one_ms[:, None, None] * (t + t2)
+
+
+# ------------------------------------------------------------- geometry
+def clearance(geo: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to the nearest boundary and that boundary (-1 = workspace)."""
+    d0 = geo.R0 - np.hypot(q[:, 0], q[:, 1])
+    if not geo.m:
+        return d0, np.full(len(q), -1)
+    dj = np.hypot(q[:, 0, None] - geo.cc[:, 0], q[:, 1, None] - geo.cc[:, 1])
+    dj -= geo.radii
+    j = np.argmin(dj, axis=1)
+    dm = dj[np.arange(len(q)), j]
+    return np.minimum(d0, dm), np.where(d0 <= dm, -1, j)
+
+
+def project(geo: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Radial projection onto the nearest boundary; also returns its index."""
+    _, j = clearance(geo, q)
+    cc = np.vstack([geo.cc, [[0.0, 0.0]]])  # index -1: the workspace
+    rr = np.append(geo.radii, geo.R0)
+    c, rad = cc[j], rr[j]
+    u = q - c
+    n = np.hypot(u[:, 0], u[:, 1])
+    return c + u * (rad / n)[:, None], j
+
+
+# --------------------------------------------------------------- Newton
+def solve2(h: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(H^-1 g, det H)`` for stacks of symmetric 2x2 systems."""
+    a, b, c = h[:, 0, 0], h[:, 0, 1], h[:, 1, 1]
+    det = a * c - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = (c * g[:, 0] - b * g[:, 1]) / det
+        y = (a * g[:, 1] - b * g[:, 0]) / det
+    return np.stack([x, y], axis=1), det
+
+
+def newton_step(geo: Geometry, q: np.ndarray, gc, k):
+    """The Newton step ``-H^{-1} grad psi`` with ``det H`` and ``trace H``."""
+    p = evaluate(geo, q, gc, k, 2, value=False)
+    h = p["hpsi"]
+    with np.errstate(invalid="ignore"):
+        s, det = solve2(h, p["gpsi"])
+    return -s, det, h[:, 0, 0] + h[:, 1, 1]
+
+
+def newton(
+    geo: Geometry,
+    q: np.ndarray,
+    gc,
+    k,
+    max_iter: int,
+    *,
+    tol: float = 0.0,
+    clamp: bool = False,
+    max_step: float = np.inf,
+    nan_failed: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The one batched Newton iteration on ``grad psi = 0`` (centred coordinates).
+
+    Parameters
+    ----------
+    geo, q, gc, k
+        As in :func:`evaluate` (``gc`` and ``k`` may be per row).
+    max_iter : int
+        Newton steps at most.
+    tol : float
+        A row has converged once its step is at most ``tol * R0``; it then
+        stops (0: every row takes all ``max_iter`` steps).
+    clamp : bool
+        Shorten steps to half the clearance, and drop rows that leave free
+        space (iterates stay in free space).
+    max_step : float
+        Rows whose step is at least ``max_step * R0`` are not moved (they
+        keep their point; far from a root Newton is not trusted).
+    nan_failed : bool
+        Set rows whose step became non-finite (or left free space) to NaN.
+
+    Returns
+    -------
+    q : ndarray, shape (N, 2)
+        Final iterates (a row stays where a non-finite step stopped it,
+        unless ``nan_failed``).
+    converged : ndarray of bool, shape (N,)
+        Rows that converged (always False with ``tol = 0``) and never failed.
+    """
+    q = np.array(q, dtype=float, copy=True)
+    n = len(q)
+    gc = np.asarray(gc, dtype=float)
+    kk = np.asarray(k, dtype=float)
+    per_g, per_k = gc.ndim == 2, kk.ndim == 1
+    conv = np.zeros(n, dtype=bool)
+    alive = np.ones(n, dtype=bool)
+    stol = tol * geo.R0
+    big = max_step * geo.R0
+    for _ in range(max_iter):
+        idx = np.flatnonzero(alive & ~conv)
+        if not len(idx):
+            break
+        qi = q.take(idx, axis=0)
+        p = evaluate(
+            geo,
+            qi,
+            gc[idx] if per_g else gc,
+            kk[idx] if per_k else kk,
+            2,
+            value=False,
+            scale=clamp,
+        )
+        step, _ = solve2(p["hpsi"], p["gpsi"])
+        sn = np.hypot(step[:, 0], step[:, 1])
+        bad = ~np.isfinite(sn)
+        if clamp:
+            bad |= ~(p["clear"] > 0)
+        alive[idx[bad]] = False
+        good = ~bad & (sn < big)
+        fac = 1.0
+        if clamp:
+            lim = 0.5 * p["clear"]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                fac = np.where(sn > lim, lim / sn, 1.0)[good, None]
+        q[idx[good]] -= step.compress(good, axis=0) * fac
+        conv[idx[good & (sn <= stol)]] = True
+    if nan_failed:
+        q[~alive] = np.nan
+    return q, conv & alive

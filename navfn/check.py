@@ -1,4 +1,4 @@
-"""Is ``phi_k`` a navigation function at one ``k``?  (:func:`validity`.)
+"""The check at one ``k``: is ``phi_k`` a navigation function (:func:`validity`).
 
 The checks over a range of ``k`` (transitions, intervals, ``auto_k``) are in
 :mod:`navfn.k`.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .critical import critical_points
+from .critical import critical_points, poincare_hopf_sum
 from .function import NavigationFunction
 
 __all__ = ["ValidityResult", "validity"]
@@ -102,7 +102,7 @@ def validity(nf: NavigationFunction, critical=None) -> ValidityResult:
     degen = [c for c in cps if c.kind == "degenerate"]
     n_s = sum(c.kind == "saddle" for c in cps)
     n_x = sum(c.kind == "maximum" for c in cps)
-    index = len(mins) - n_s + n_x
+    index = poincare_hopf_sum(cps)
     ok_s, ok_i = n_s == m, index == 1 - m
     return ValidityResult(
         valid=bool(not spurious and not degen and ok_s and ok_i),

@@ -15,7 +15,8 @@ import numpy as np
 
 from topo.worlds import as_points
 
-from . import _certify, _points
+from . import _certify
+from ._kernels import geometry, log_beta, psi_of
 from .function import NavigationFunction
 
 __all__ = [
@@ -25,6 +26,8 @@ __all__ = [
     "critical_points",
     "find_critical_points",
     "newton_refine",
+    "morse_kind",
+    "poincare_hopf_sum",
 ]
 
 KINDS = ("minimum", "saddle", "maximum", "degenerate")
@@ -159,6 +162,27 @@ class CriticalPointSearch:
         }
 
 
+def morse_kind(lo: float, hi: float) -> str:
+    """The kind of a critical point from its ascending Hessian eigenvalues.
+
+    ``"degenerate"`` when ``min |lambda| <= DEGENERATE_RTOL * max |lambda|``,
+    else ``"minimum"``, ``"saddle"`` or ``"maximum"`` by the signs.
+
+    Examples
+    --------
+    >>> morse_kind(-1.0, 2.0), morse_kind(1e-12, 2.0), morse_kind(-3.0, -1.0)
+    ('saddle', 'degenerate', 'maximum')
+    """
+    amax = max(abs(lo), abs(hi))
+    if min(abs(lo), abs(hi)) <= DEGENERATE_RTOL * amax:
+        return "degenerate"
+    if lo > 0:
+        return "minimum"
+    if hi < 0:
+        return "maximum"
+    return "saddle"
+
+
 def poincare_hopf_sum(points: list[CriticalPoint]) -> int:
     """``#minimum - #saddle + #maximum`` over ``points`` (goal included)."""
     s = {"minimum": 1, "saddle": -1, "maximum": 1}
@@ -202,17 +226,23 @@ def newton_refine(
     (True, [[5.567199, 0.0]])
     """
     pts, single = as_points(points)
-    q, conv = _points.newton(nf, pts - nf.c0, float(tol), int(max_iter))
+    q, conv = _certify.newton(_psi(nf), pts - nf.c0, float(tol), int(max_iter))
     q = q + nf.c0
     return (q[0], bool(conv[0])) if single else (q, conv)
 
 
+def _psi(nf: NavigationFunction):
+    """The kernels' record of ``nf`` (from its public attributes)."""
+    return psi_of(geometry(nf.world), nf.goal, nf.k)
+
+
 def _classify(nf: NavigationFunction, roots_c: np.ndarray) -> list[CriticalPoint]:
     """Goal plus the classified roots (distinct; centred coordinates in)."""
+    ps = _psi(nf)
     out: list[CriticalPoint] = []
     # phi's Hessian at the goal is exactly 2 I / beta(q_f)**(1/k) (gamma = 0
     # there), so its eigenvalues need only log beta at one point.
-    lb, _ = nf._log_beta((nf.goal - nf.c0)[None])
+    lb, _ = log_beta(ps.geo, ps.gc[None])
     lam = 2.0 * np.exp(-lb[0] / nf.k)
     out.append(
         CriticalPoint(
@@ -226,29 +256,19 @@ def _classify(nf: NavigationFunction, roots_c: np.ndarray) -> list[CriticalPoint
     if not len(roots_c):
         return out
     roots = roots_c
-    _, H, _, _ = _points.grad_hess(nf, roots)
+    _, H, _, _ = _certify.grad_hess(ps, roots)
     ev = np.linalg.eigvalsh(H)
     pos = roots + nf.c0
     if len(nf.radii):
-        cl = np.hypot(*(roots[:, None, :] - nf._cc[None]).transpose(2, 0, 1)) - nf.radii
+        cl = np.hypot(*(roots[:, None, :] - ps.cc[None]).transpose(2, 0, 1)) - nf.radii
         near = np.argmin(cl, axis=1)
     order = np.lexsort((pos[:, 1], pos[:, 0])).tolist()
     evl = ev.tolist()  # Python floats: cheaper scalar tests in the loop
     for i in order:
-        lo, hi = evl[i]
-        amax = max(abs(lo), abs(hi))
-        if min(abs(lo), abs(hi)) <= DEGENERATE_RTOL * amax:
-            kind = "degenerate"
-        elif lo > 0:
-            kind = "minimum"
-        elif hi < 0:
-            kind = "maximum"
-        else:
-            kind = "saddle"
         out.append(
             CriticalPoint(
                 position=pos[i],
-                kind=kind,
+                kind=morse_kind(*evl[i]),
                 eigenvalues=ev[i],
                 obstacle=int(near[i]) if len(nf.radii) else None,
             )
@@ -319,8 +339,9 @@ def find_critical_points(
     >>> res.certified, res.index_sum, [p.kind for p in res.points]
     (True, -1, ['minimum', 'saddle', 'saddle'])
     """
+    ps = _psi(nf)
     cert = _certify.certify(
-        nf, max_depth=max_depth, max_cells=max_cells, min_size=min_size
+        ps, max_depth=max_depth, max_cells=max_cells, min_size=min_size
     )
     roots = cert.roots
     if not cert.certified:
@@ -330,10 +351,10 @@ def find_critical_points(
                 len(seeds), _MAX_FALLBACK_SEEDS, replace=False
             )
             seeds = seeds[pick]
-        xs, ok = _points.newton(nf, seeds, 1e-13, 50)
+        xs, ok = _certify.newton(ps, seeds, 1e-13, 50)
         # best effort: the Newton limits are merged by distance, and dropped
         # next to a certified root (certified roots are distinct, see
-        # navfn._certify._distinct)
+        # navfn._certify.subdivision.distinct)
         tol = _DEDUPE_RTOL * nf.R0
         xs = _dedupe(xs[ok], tol)
         if len(roots) and len(xs):

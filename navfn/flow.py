@@ -8,7 +8,7 @@ Dormand–Prince integrator of ``navfn._integrate``.  :func:`flow_paths` does
 the same for many starts, optionally each with its own function (same world,
 different goal and ``k``), in one vectorized integrator call.
 
-The kernels (private ``navfn._flowfields``) take per-point goals and ``k``
+The psi kernel (private ``navfn._kernels``) takes per-point goals and ``k``
 so that the fields of many robots are evaluated together; ``navfn.manifolds``
 traces stable manifolds with the same tracer (ascent instead of descent).
 """
@@ -23,7 +23,7 @@ import numpy as np
 
 from topo.errors import PathError
 
-from ._flowfields import _Fields, _polish
+from . import _kernels as _k
 from ._integrate import solve_batch
 from .function import NavigationFunctions
 
@@ -140,8 +140,13 @@ def _results(paths, codes) -> list[FlowResult]:
     return out
 
 
+def _polish(geo: _k.Geometry, q, goals, ks, iters: int = 4):
+    """A few full Newton steps on grad psi (rows with a non-finite step stay)."""
+    return _k.newton(geo, q, goals, ks, iters)[0]
+
+
 def _trace(
-    fields: _Fields,
+    geo: _k.Geometry,
     starts: np.ndarray,
     goals: np.ndarray,
     ks: np.ndarray,
@@ -164,12 +169,12 @@ def _trace(
     (absolute coordinates) and an end-reason code array
     (:data:`END_REASONS`).
     """
-    c0 = fields.c0
+    c0 = geo.c0
     y0 = np.asarray(starts, dtype=float) - c0
     gl = np.asarray(goals, dtype=float) - c0
     ks = np.asarray(ks, dtype=float)
     n = len(y0)
-    scale = fields.R0
+    scale = geo.R0
     sign = 1.0 if ascent else -1.0
     atol = _TOL_FACTOR * tol * scale
     # Boundaries are approached along a smooth (radial) field: stop close.
@@ -186,21 +191,21 @@ def _trace(
         t_max = 100.0 * scale
 
     def field(t, y, goal, k):
-        g = fields.grad(y, goal, k)
+        g = _k.psi_gradient(geo, y, goal, k)
         nrm = np.hypot(g[:, 0], g[:, 1])
         with np.errstate(invalid="ignore", divide="ignore"):
             out = g * (sign / nrm)[:, None]
         return np.where((nrm > 0)[:, None], out, 0.0)
 
     def critical(y, goal, k):
-        s, det, tr = fields.newton_step(y, goal, k)
+        s, det, tr = _k.newton_step(geo, y, goal, k)
         own = (det > 0) & ((tr < 0) if ascent else (tr > 0))
         with np.errstate(invalid="ignore"):
             r = np.hypot(s[:, 0], s[:, 1])
         out = np.where(own, r - rstop, np.where(det < 0, r - rsad, 1.0))
         # Next to a boundary (or the goal) psi ~ -log(distance) has an
         # indefinite Hessian and a Newton step ~ the distance: not a saddle.
-        away = fields.clearance(y)[0] > 100 * rstop
+        away = _k.clearance(geo, y)[0] > 100 * rstop
         away &= np.hypot(y[:, 0] - goal[:, 0], y[:, 1] - goal[:, 1]) > 100 * rstop
         return np.where(np.isfinite(out) & away, out, 1.0), own
 
@@ -211,7 +216,7 @@ def _trace(
     extremum.direction = -1
 
     def boundary(t, y, goal, k):
-        return fields.clearance(y)[0] - delta
+        return _k.clearance(geo, y)[0] - delta
 
     boundary.terminal = True
     boundary.direction = -1
@@ -231,7 +236,7 @@ def _trace(
         still &= np.hypot(*(y0 - gl).T) > rstop
     if np.any(still):
         ie = np.flatnonzero(still)
-        q = _polish(fields, y0[ie], gl[ie], ks[ie])
+        q = _polish(geo, y0[ie], gl[ie], ks[ie])
         for j, i in enumerate(ie):
             paths[i] = np.vstack([y0[i], q[j]])
         reason[ie] = np.where(own0[ie], 2 if not ascent else 3, 6)
@@ -258,10 +263,10 @@ def _trace(
         main = stopped & hit_first
         ext = stopped & hit_ext & ~hit_first
         rr[main] = 0 if ascent else 1
-        extra = fields.project(fin)[0] if ascent else gl[run].copy()
+        extra = _k.project(geo, fin)[0] if ascent else gl[run].copy()
         if np.any(ext):
             ie = np.flatnonzero(ext)
-            q = _polish(fields, fin[ie], gl[run][ie], ks[run][ie])
+            q = _polish(geo, fin[ie], gl[run][ie], ks[run][ie])
             extra[ie] = q
             _, own = critical(q, gl[run][ie], ks[run][ie])
             rr[ie] = np.where(own, 3 if ascent else 2, 6)
@@ -274,11 +279,11 @@ def _trace(
 
 
 def _function_arrays(nf, n: int):
-    """(fields, goals (n, 2), ks (n,)) for one function or one per start."""
+    """(world, goals (n, 2), ks (n,)) for one function or one per start."""
     if isinstance(nf, NavigationFunctions):
         if len(nf) != n:
             raise ValueError(f"got {len(nf)} functions for {n} starts")
-        return _Fields(nf.world), np.array(nf.goals), np.array(nf.ks)
+        return nf.world, np.array(nf.goals), np.array(nf.ks)
     if isinstance(nf, Sequence):
         nfs = list(nf)
         if len(nfs) != n:
@@ -290,9 +295,9 @@ def _function_arrays(nf, n: int):
             raise ValueError("all functions must share one world")
         goals = np.array([f.goal for f in nfs], dtype=float).reshape(-1, 2)
         ks = np.array([f.k for f in nfs], dtype=float)
-        return _Fields(w), goals, ks
+        return w, goals, ks
     goals = np.broadcast_to(np.asarray(nf.goal, dtype=float), (n, 2))
-    return _Fields(nf.world), goals, np.full(n, float(nf.k))
+    return nf.world, goals, np.full(n, float(nf.k))
 
 
 def trace_flows(nfs, starts, tol: float = 1e-8, *, refine: int = 4) -> list[FlowResult]:
@@ -351,8 +356,8 @@ def trace_flows(nfs, starts, tol: float = 1e-8, *, refine: int = 4) -> list[Flow
     n = len(pts)
     if n == 0:
         return []
-    fields, goals, ks = _function_arrays(nfs, n)
-    free = fields.world.contains(pts)
+    world, goals, ks = _function_arrays(nfs, n)
+    free = world.contains(pts)
     if not np.all(free):
         i = int(np.flatnonzero(~free)[0])
         raise PathError(f"starts[{i}] = {pts[i].tolist()} is not in free space")
@@ -364,7 +369,13 @@ def trace_flows(nfs, starts, tol: float = 1e-8, *, refine: int = 4) -> list[Flow
     todo = np.flatnonzero(~at_goal)
     if todo.size:
         traced, reason = _trace(
-            fields, pts[todo], goals[todo], ks[todo], False, tol, refine=refine
+            _k.geometry(world),
+            pts[todo],
+            goals[todo],
+            ks[todo],
+            False,
+            tol,
+            refine=refine,
         )
         for i, p in zip(todo, traced, strict=True):
             paths[i] = p

@@ -125,7 +125,7 @@ class NavigationFunction:
         self.R0 = float(world.boundary.radius)
         self.c0 = np.array(world.boundary.center, dtype=float)
         self._geo = _k.geometry(world)
-        _k.setup(self)  # the centred arrays the certificate still reads
+        self._gc = g - self._geo.c0
 
     def __repr__(self) -> str:
         return (
@@ -137,14 +137,6 @@ class NavigationFunction:
     def _prep(self, points) -> tuple[np.ndarray, bool]:
         pts, single = as_points(points)
         return pts - self.c0, single
-
-    def _log_beta(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(log beta, status)``; status 1 free, 0 on a boundary, -1 outside."""
-        return _k.log_beta(self._geo, q)
-
-    def _derivs(self, q: np.ndarray, hess: bool):
-        """Precise ``(log beta, grad log beta, hess log beta | None, free)``."""
-        return _k.derivs(self._geo, q, hess)
 
     @staticmethod
     def _out(arr: np.ndarray, single: bool):

@@ -24,10 +24,10 @@ from ._continuation import Split, polish_at_k, refine, slice_points, trace
 from ._kbound import epsilons
 from .check import validity
 from .critical import (
-    DEGENERATE_RTOL,
     CertificationWarning,
     CriticalPoint,
     critical_points,
+    morse_kind,
 )
 from .function import NavigationFunction
 
@@ -70,12 +70,6 @@ class KTransition:
             "eigenvalues": np.asarray(self.eigenvalues, dtype=float).tolist(),
             "turning": bool(self.turning),
         }
-
-
-def _kind(ev: np.ndarray) -> str:
-    if np.min(np.abs(ev)) <= DEGENERATE_RTOL * np.max(np.abs(ev)):
-        return "degenerate"
-    return ["maximum", "saddle", "minimum"][int(np.sum(ev > 0))]
 
 
 class _Scanner:
@@ -191,7 +185,7 @@ class _Scanner:
                 _, H, _, _ = self.split.eval(on, np.full(len(on), k))
                 for q, h in zip(on, H, strict=True):
                     ev = np.linalg.eigvalsh(h)
-                    cps.append(CriticalPoint(q, _kind(ev), ev, None))
+                    cps.append(CriticalPoint(q, morse_kind(*ev.tolist()), ev, None))
         return cps
 
 

@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from . import _kernels as _k
 from .critical import critical_points
-from .flow import _Fields, _function_arrays, _results, _trace
+from .flow import _function_arrays, _results, _trace
 
 __all__ = [
     "SeparatrixCrossing",
@@ -83,19 +84,17 @@ class SeparatrixCrossing:
         }
 
 
-def _saddle_frames(fields: _Fields, pos, goals, ks, trusted):
-    """Newton-polish saddles; return positions (rel. c0), +eigvec, eigvals."""
-    q = np.array(pos, dtype=float) - fields.c0
-    for _ in range(3):
-        s, _, _ = fields.newton_step(q, goals, ks)
-        small = np.hypot(s[:, 0], s[:, 1]) < 1e-6 * fields.R0
-        q = np.where((np.isfinite(s) & small[:, None]), q + s, q)
-    s, _, _ = fields.newton_step(q, goals, ks)
-    w, v = np.linalg.eigh(fields.hess(q, goals, ks))
+def _saddle_frames(geo: _k.Geometry, pos, goals, ks, trusted):
+    """Newton-polish saddles; return positions (rel. c0) and +eigvecs."""
+    q = np.array(pos, dtype=float) - geo.c0
+    # three Newton steps, each only where it is small (trusted near a root)
+    q, _ = _k.newton(geo, q, goals, ks, 3, max_step=1e-6)
+    s, _, _ = _k.newton_step(geo, q, goals, ks)
+    w, v = np.linalg.eigh(_k.psi_hessian(geo, q, goals, ks))
     step = np.hypot(s[:, 0], s[:, 1])
     # positions of CriticalPoint saddles are trusted (refined by their
     # finder; a near-degenerate one may keep a visible Newton step)
-    wrong = ~(w[:, 0] < 0) | ~(w[:, 1] > 0) | ~(trusted | (step < 1e-9 * fields.R0))
+    wrong = ~(w[:, 0] < 0) | ~(w[:, 1] > 0) | ~(trusted | (step < 1e-9 * geo.R0))
     if np.any(wrong):
         bad = int(np.flatnonzero(wrong)[0])
         raise ValueError(
@@ -109,18 +108,18 @@ def _saddle_frames(fields: _Fields, pos, goals, ks, trusted):
     return q, vp
 
 
-def _trace_saddles(fields, pos, goals, ks, tol, offset, refine, trusted):
+def _trace_saddles(geo, pos, goals, ks, tol, offset, refine, trusted):
     """Both branches of every saddle (rows of pos), one integrator call."""
     n = len(pos)
     if n == 0:
         return []
-    q, v = _saddle_frames(fields, pos, goals, ks, trusted)
-    clear = fields.clearance(q)[0]
+    q, v = _saddle_frames(geo, pos, goals, ks, trusted)
+    clear = _k.clearance(geo, q)[0]
     if offset is None:
         # 1e-2 sqrt(tol) of the clearance, but far enough that the psi rise
         # lam/2 off**2 of the first step is resolved next to |psi| (large k)
-        lam = np.linalg.eigvalsh(fields.hess(q, goals, ks))[:, 1]
-        psi = np.abs(fields.psi(q, goals, ks))
+        lam = np.linalg.eigvalsh(_k.psi_hessian(geo, q, goals, ks))[:, 1]
+        psi = np.abs(_k.psi(geo, q, goals, ks))
         floor = 100 * np.sqrt(2 * np.finfo(float).eps * np.maximum(psi, 1) / lam)
         off = np.maximum(1e-2 * np.sqrt(tol) * clear, floor)
     else:
@@ -129,16 +128,16 @@ def _trace_saddles(fields, pos, goals, ks, tol, offset, refine, trusted):
     g2 = np.concatenate([goals, goals])
     k2 = np.concatenate([ks, ks])
     paths, codes = _trace(
-        fields,
-        starts + fields.c0,
-        g2 + fields.c0,
+        geo,
+        starts + geo.c0,
+        g2 + geo.c0,
         k2,
         True,
         tol,
         refine=refine,
         check_start=False,
     )
-    sad = q + fields.c0
+    sad = q + geo.c0
     res = _results([np.vstack([sad[i % n], p]) for i, p in enumerate(paths)], codes)
     return [(res[i], res[n + i]) for i in range(n)]
 
@@ -199,10 +198,11 @@ def stable_manifold(
     ([10.0, 0.0], [4.0, 0.0])
     """
     p = _position(saddle)[None, :]
-    fields, goals, ks = _function_arrays(nf, 1)
+    world, goals, ks = _function_arrays(nf, 1)
     trusted = np.array([getattr(saddle, "kind", None) == "saddle"])
-    g = goals - fields.c0
-    a, b = _trace_saddles(fields, p, g, ks, tol, offset, refine, trusted)[0]
+    geo = _k.geometry(world)
+    g = goals - geo.c0
+    a, b = _trace_saddles(geo, p, g, ks, tol, offset, refine, trusted)[0]
     return a.path, b.path
 
 
@@ -270,12 +270,13 @@ def trace_separatrices(
         if not owner:
             continue
         pos = np.array([_position(s) for i in grp for s in saddles[i]])
-        fields, goals, ks = _function_arrays([nfs[i] for i in owner], len(owner))
+        world, goals, ks = _function_arrays([nfs[i] for i in owner], len(owner))
+        geo = _k.geometry(world)
         trusted = np.array(
             [getattr(s, "kind", None) == "saddle" for i in grp for s in saddles[i]]
         )
-        g = goals - fields.c0
-        br = _trace_saddles(fields, pos, g, ks, tol, None, refine, trusted)
+        g = goals - geo.c0
+        br = _trace_saddles(geo, pos, g, ks, tol, None, refine, trusted)
         sad = [s for i in grp for s in saddles[i]]
         for i, s, (a, b) in zip(owner, sad, br, strict=True):
             out[i].append((s, a, b))
@@ -348,11 +349,11 @@ def separatrices(nf, tol: float = 1e-8, *, refine: int = 4) -> list[tuple]:
     return separatrices_many([nf], tol=tol, refine=refine)[0]
 
 
-def _saddle_obstacle(fields: _Fields, saddle, a, b) -> int | None:
+def _saddle_obstacle(geo: _k.Geometry, saddle, a, b) -> int | None:
     ob = getattr(saddle, "obstacle", None)
     if ob is not None:
         return int(ob)
-    _, j = fields.clearance(np.array([a[-1], b[-1]]) - fields.c0)
+    _, j = _k.clearance(geo, np.array([a[-1], b[-1]]) - geo.c0)
     js = [int(x) for x in j if x >= 0]
     return js[0] if js else None
 
@@ -407,7 +408,7 @@ def crosses_separatrix(nf, a, b, *, seps: list | None = None) -> list:
     ab = b - a
     if not np.any(ab != 0) or not seps:
         return []
-    fields = _Fields(nf.world)
+    geo = _k.geometry(nf.world)
     polys, sid, bid = [], [], []
     for i, (_, ba, bb) in enumerate(seps):
         for j, br in enumerate((ba, bb)):
@@ -442,7 +443,7 @@ def crosses_separatrix(nf, a, b, *, seps: list | None = None) -> list:
         same &= bid_e[idx[:-1]] == bid_e[idx[1:]]
         touch[:-1] |= same
         touch[1:] |= same
-    obst = [_saddle_obstacle(fields, s, ba, bb) for s, ba, bb in seps]
+    obst = [_saddle_obstacle(geo, s, ba, bb) for s, ba, bb in seps]
     out = [
         SeparatrixCrossing(
             saddle=seps[sid_e[i]][0],

@@ -37,7 +37,7 @@ from .links import line_of_sight
 from .words import Word, _reduce
 from .worlds import Polygon, World
 
-__all__ = ["crossing_word", "segment_crossings", "as_path"]
+__all__ = ["crossing_word", "segment_crossings"]
 
 
 def as_path(path, name: str = "path") -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Cut systems: one ray per obstacle, read to turn paths into free-group words.
+r"""Cut systems: one ray per obstacle, read to turn paths into free-group words.
 
 A :class:`CutSystem` holds, for each obstacle ``j``, a base point ``p_j``
 strictly inside it (a disk's centre, a polygon's representative point) and one
@@ -10,20 +10,20 @@ Let ``F`` be free space together with the boundary points that
 :func:`topo.line_of_sight` admits (tangency to an obstacle, the closed
 workspace disk); removing or adding those boundary circles does not change
 the fundamental group.  Let ``P = {p_1..p_m}``.
-The inclusion ``i: F -> R^2 \\ P`` induces an isomorphism of fundamental
+The inclusion ``i: F -> R^2 \ P`` induces an isomorphism of fundamental
 groups: ``pi_1(F)`` is free on lassos around the obstacles (each obstacle is a
 topological closed disk containing exactly one ``p_j`` in its interior, and
 obstacles are disjoint), and ``i`` maps them to lassos around the punctures,
-a free basis of ``pi_1(R^2 \\ P)``.
+a free basis of ``pi_1(R^2 \ P)``.
 
-In ``R^2 \\ P`` the rays are pairwise disjoint (parallel, on distinct lines,
+In ``R^2 \ P`` the rays are pairwise disjoint (parallel, on distinct lines,
 because ``d`` is not parallel to any ``p_k - p_j``) and each joins a puncture
 to infinity.  Their complement ``D`` is connected and its complement in the
 Riemann sphere (rays, punctures and the point at infinity) is connected, so
 ``D`` is simply connected.  This is the classical slit system: reading, along
 a loop, ``+j`` for each crossing of ray ``j`` from its right side to its left
 side (looking along ``d``) and ``-j`` for the opposite crossing gives the
-isomorphism ``pi_1(R^2 \\ P) -> F_m`` that sends the counter-clockwise loop
+isomorphism ``pi_1(R^2 \ P) -> F_m`` that sends the counter-clockwise loop
 around ``p_j`` to ``x_j``.  A path in ``F`` meets a ray only where the ray
 is in free space, so the free-space pieces of cut ``j`` -- however many
 obstacles the ray passes through -- all carry generator ``j``, and the word

@@ -100,6 +100,24 @@ def _bisect(lo: np.ndarray, hi: np.ndarray, fails) -> np.ndarray:
     return hi
 
 
+def _bisect_and_snap(t, need, rows, br, cands, fails_at) -> None:
+    """Refine the onsets ``t[need]`` in place: bisect, then snap to a candidate.
+
+    For the pairs ``rows[need]`` the onset lies in the bracket ``br`` (last
+    holding sample, first failing sample): bisect ``fails_at`` to ``2**-60``
+    and take the latest candidate root (or 0) at most ``_SNAP`` before the
+    bisected time, else the bisected time itself.
+    """
+    if not np.any(need):
+        return
+    sub = rows[need]
+    tb = _bisect(br[need, 0], br[need, 1], lambda tt: fails_at(tt, sub))
+    cr = np.concatenate([np.zeros((sub.size, 1)), cands[sub]], axis=1)
+    ok = (cr >= br[need, :1]) & (cr <= tb[:, None])
+    snap = np.max(np.where(ok, cr, -np.inf), axis=1)
+    t[need] = np.where(tb - snap <= _SNAP, snap, tb)
+
+
 def _samples(cands: np.ndarray) -> np.ndarray:
     """Sorted candidate times in [0, 1] with 0, 1 and all midpoints, (K, 2C+3)."""
     c = np.where((cands > 0) & (cands < 1), cands, 1.0)
@@ -180,13 +198,7 @@ def _disk_events(world, P0, U, Q0, V, alive) -> np.ndarray:
         # crosses -eps and snap to a candidate root within _SNAP before it.
         t = br[:, 0].copy()
         need = ~(lo_cand & (np.abs(margin_at(t, rows)) <= eps))
-        if np.any(need):
-            sub = rows[need]
-            tb = _bisect(br[need, 0], br[need, 1], lambda tt: fails_at(tt, sub))
-            cr = np.concatenate([np.zeros((sub.size, 1)), cands[sub]], axis=1)
-            ok = (cr >= br[need, :1]) & (cr <= tb[:, None])
-            snap = np.max(np.where(ok, cr, -np.inf), axis=1)
-            t[need] = np.where(tb - snap <= _SNAP, snap, tb)
+        _bisect_and_snap(t, need, rows, br, cands, fails_at)
         np.minimum.at(out, li[rows], t)
     return out
 
@@ -246,16 +258,7 @@ def _polygon_events(world, P0, U, Q0, V, alive) -> np.ndarray:
             # off by rounding) bisect and snap to a candidate within _SNAP
             # before the bisected time, as for disks.
             t = br[:, 0].copy()
-            need = ~lo_cand
-            if np.any(need):
-                sub = rows[need]
-                tb = _bisect(
-                    br[need, 0], br[need, 1], lambda tt, f=fails_at, s=sub: f(tt, s)
-                )
-                cr = np.concatenate([np.zeros((sub.size, 1)), cands[sub]], axis=1)
-                ok = (cr >= br[need, :1]) & (cr <= tb[:, None])
-                snap = np.max(np.where(ok, cr, -np.inf), axis=1)
-                t[need] = np.where(tb - snap <= _SNAP, snap, tb)
+            _bisect_and_snap(t, ~lo_cand, rows, br, cands, fails_at)
             np.minimum.at(out, li[rows], t + 0.0)
     return out
 
@@ -287,7 +290,8 @@ def links_broken_during(world: World, Qi0, Qi1, Qj0, Qj1, rho_max: float) -> np.
     TypeError
         If ``rho_max`` is an array.
     ValueError
-        If ``rho_max`` is not positive and finite, or shapes do not broadcast.
+        If ``rho_max`` is not positive and finite, or an argument does not
+        have shape (2,), (1, 2) or (L, 2) (the message names it).
 
     Notes
     -----
@@ -333,9 +337,19 @@ def links_broken_during(world: World, Qi0, Qi1, Qj0, Qj1, rho_max: float) -> np.
     [0.5, nan]
     """
     rho = _scalar_option(rho_max, "rho_max")
+    names = ("Qi0", "Qi1", "Qj0", "Qj1")
     arrs = [
-        as_points(x, n)[0] for x, n in zip((Qi0, Qi1, Qj0, Qj1), "abcd", strict=True)
+        as_points(x, n)[0] for x, n in zip((Qi0, Qi1, Qj0, Qj1), names, strict=True)
     ]
+    lengths = {len(a) for a in arrs} - {1}
+    if len(lengths) > 1:  # name the first argument that disagrees
+        L0 = next(len(a) for a in arrs if len(a) != 1)
+        first = names[next(i for i, a in enumerate(arrs) if len(a) == L0)]
+        bad = next(i for i, a in enumerate(arrs) if len(a) not in (1, L0))
+        raise ValueError(
+            f"{names[bad]}: expected shape (2,), (1, 2) or ({L0}, 2) like "
+            f"{first}, got {np.shape(arrs[bad])}"
+        )
     P0, P1, Q0, Q1 = np.broadcast_arrays(*arrs)
     P0, P1, Q0, Q1 = (np.array(x, dtype=float) for x in (P0, P1, Q0, Q1))
     U, V = P1 - P0, Q1 - Q0

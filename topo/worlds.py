@@ -24,7 +24,7 @@ import shapely
 from .errors import InvalidWorldError
 from .predicates import _sign_from_diffs, _signed, circle_sign
 
-__all__ = ["Disk", "Polygon", "World", "SphereWorld", "as_points"]
+__all__ = ["Disk", "Polygon", "World", "SphereWorld"]
 
 
 def as_points(points, name: str = "points") -> tuple[np.ndarray, bool]:
@@ -252,25 +252,37 @@ class World:
         """True when every obstacle is a disk."""
         return len(self.polygons) == 0
 
-    def clearance(self, points) -> np.ndarray | float:
-        """Signed distance to the nearest boundary (workspace or obstacle).
+    def obstacle_distances(self, points) -> np.ndarray:
+        """Signed distance of each point to each obstacle, in obstacle order.
 
-        Positive in free space, zero on a boundary, negative inside an obstacle
-        or outside the workspace.  Vectorized over (N, 2); a (2,) input gives a
-        scalar.
+        Parameters
+        ----------
+        points : array_like, shape (2,) or (N, 2)
 
-        The magnitude of each term is ``|hypot(p - c) - r|`` (disks and the
-        workspace) or shapely's distance to the polygon's exterior; its sign is
-        the exact predicate of :meth:`contains` (exact for the given
-        floating-point coordinates, see :func:`topo.circle_sign`).  So
-        ``clearance(p) > 0`` iff ``contains(p)``, and the value is exactly 0.0
-        iff ``p`` lies exactly on a boundary; a term whose magnitude rounds to
-        0 off the boundary is replaced by the smallest positive float.
+        Returns
+        -------
+        ndarray, shape (M,) or (N, M)
+            Negative inside obstacle ``j``, exactly 0.0 on its boundary,
+            positive outside.  The magnitude is ``|hypot(p - c) - r|`` for a
+            disk and shapely's distance to a polygon's exterior; the sign is
+            the exact predicate of :meth:`contains` (see
+            :func:`topo.circle_sign`), and a magnitude that rounds to 0 off
+            the boundary is the smallest positive float.
+
+        Examples
+        --------
+        >>> w = World(Disk([0, 0], 10), [Disk([3, 0], 1), Disk([-3, 0], 2)])
+        >>> w.obstacle_distances([[0, 0], [3, 0.5]]).tolist()
+        [[2.0, 1.0], [-0.5, 4.020797289396148]]
+        >>> w.obstacle_distances([4, 0]).tolist()  # on obstacle 0's boundary
+        [0.0, 5.0]
         """
         pts, single = as_points(points)
-        c0, r0 = self.boundary.center, self.boundary.radius
-        ws = -circle_sign(pts, c0, [r0])[:, 0]
-        d = _signed(r0 - np.hypot(*(pts - c0).T), ws)
+        out = self._obstacle_distances(pts)
+        return out[0] if single else out
+
+    def _obstacle_distances(self, pts: np.ndarray) -> np.ndarray:
+        out = np.empty((len(pts), self.n_obstacles))
         if len(self.disk_radii):
             c, r = self.disk_centers, self.disk_radii
             dx = pts[:, None, 0] - c[None, :, 0]
@@ -278,18 +290,45 @@ class World:
             sg = _sign_from_diffs(pts, c, r, dx, dy)  # the same differences
             dd = np.hypot(dx, dy)
             dd -= r[None, :]
-            d = np.minimum(d, _signed(dd, sg).min(axis=1))
+            out[:, self.disk_index] = _signed(dd, sg)
         if self.polygons:
             geoms = shapely.points(pts)
-            for poly in self.polygons:
+            x, y = pts[:, 0], pts[:, 1]
+            for i, poly in zip(self.polygon_index, self.polygons, strict=True):
                 dist = shapely.distance(geoms, poly.geometry.exterior)
-                x, y = pts[:, 0], pts[:, 1]
                 sg = np.where(
                     shapely.contains_xy(poly.geometry, x, y),
                     -1,
                     np.where(shapely.intersects_xy(poly.geometry, x, y), 0, 1),
                 )
-                d = np.minimum(d, _signed(dist, sg))
+                out[:, i] = _signed(dist, sg)
+        return out
+
+    def clearance(self, points) -> np.ndarray | float:
+        """Signed distance to the nearest boundary (workspace or obstacle).
+
+        Positive in free space, zero on a boundary, negative inside an obstacle
+        or outside the workspace.  Vectorized over (N, 2); a (2,) input gives a
+        scalar.
+
+        The workspace term is ``R0 - hypot(p - c0)`` with the exact sign of
+        :func:`topo.circle_sign`; the obstacle terms are those of
+        :meth:`obstacle_distances`.  So ``clearance(p) > 0`` iff
+        ``contains(p)``, and the value is exactly 0.0 iff ``p`` lies exactly
+        on a boundary.
+
+        Examples
+        --------
+        >>> w = World(Disk([0, 0], 10), [Disk([3, 0], 1)])
+        >>> w.clearance([[0, 0], [3, 0], [10, 0]]).tolist()
+        [2.0, -1.0, 0.0]
+        """
+        pts, single = as_points(points)
+        c0, r0 = self.boundary.center, self.boundary.radius
+        ws = -circle_sign(pts, c0, [r0])[:, 0]
+        d = _signed(r0 - np.hypot(*(pts - c0).T), ws)
+        if self.n_obstacles:
+            d = np.minimum(d, self._obstacle_distances(pts).min(axis=1))
         return float(d[0]) if single else d
 
     def contains(self, points) -> np.ndarray | bool:

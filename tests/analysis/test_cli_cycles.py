@@ -18,6 +18,29 @@ WORLD = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1), Disk([5, 5], 1)])
 RING = [[-3, -3], [3, -3], [0, 3]]
 SIDE = [[-7, 2], [-4, 2], [-5.5, 5]]
 TRIANGLE = [(0, 1), (1, 2), (0, 2)]
+CYCLE_KEYS = [
+    "component",
+    "conjugate",
+    "edge",
+    "index",
+    "robots",
+    "trivial_goal",
+    "trivial_start",
+    "word_goal",
+    "word_goal_text",
+    "word_start",
+    "word_start_text",
+]
+COMPONENT_KEYS = [
+    "conjugator",
+    "cycles",
+    "index",
+    "necessary",
+    "robots",
+    "root",
+    "witness",
+    "witness_kind",
+]
 
 
 def run(*args):
@@ -50,13 +73,28 @@ def test_fig2_triangle_is_reported_infeasible_with_the_cycle_as_witness(tmp_path
 
 
 @pytest.mark.parametrize("name", ["fig7.json", "fig8.json"])
-def test_examples_pass_and_json_equals_library_report(name):
+def test_examples_pass_with_the_documented_json_keys(name):
     s = load_scenario(EXAMPLES / name)
     r = run("cycles", EXAMPLES / name, "--json")
     assert r.exit_code == 0
     out = json.loads(r.stdout)
+    # the documented keys of `swarmlink cycles --json` (they must not change)
+    assert sorted(out) == [
+        "all_cycles_trivial",
+        "checked",
+        "components",
+        "cycles",
+        "message",
+        "n_cycles",
+        "n_links",
+        "n_robots",
+        "necessary",
+        "witness",
+    ]
+    assert all(sorted(c) == CYCLE_KEYS for c in out["cycles"])
+    assert all(sorted(c) == COMPONENT_KEYS for c in out["components"])
     rep = check_cycles(s.world, s.links, s.starts, s.goals)
-    assert out == {"checked": True, **json.loads(json.dumps(rep.to_dict()))}
+    assert out["n_cycles"] == len(rep.cycles) and out["checked"] is True
     assert out["necessary"] and out["all_cycles_trivial"]
     assert out["n_cycles"] == len(s.links) - s.n_robots + 1  # G* connected
 

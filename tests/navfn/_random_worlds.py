@@ -38,3 +38,10 @@ def random_free_points(world, n: int, seed: int, margin: float = 0.0) -> np.ndar
         p = p[world.clearance(p) > margin]
         out = np.vstack([out, p])
     return out[:n]
+
+
+def psi_record(nf):
+    """The certificate's :class:`navfn._kernels.Psi` record of ``nf``."""
+    from navfn._kernels import geometry, psi_of
+
+    return psi_of(geometry(nf.world), nf.goal, nf.k)

@@ -303,7 +303,9 @@ def test_degenerate_fold_warns_and_falls_back():
 
 # --------------------------------------------------------------------------
 # certificate kernels (navfn._certify) against independent oracles
-from navfn import _cells, _certify, _points  # noqa: E402
+from navfn._certify import bounds, cells, points, subdivision  # noqa: E402
+
+from ._random_worlds import psi_record as P  # noqa: E402
 
 _cell = st.tuples(st.floats(0, 2 * np.pi), st.floats(1e-3, 1.0), st.floats(1e-3, 2.0))
 
@@ -328,10 +330,10 @@ def test_obstacle_derivative_bounds_hold_at_every_point_of_a_cell(cell, seed):
     th, h, gap = cell
     c, r = np.array([0.0, 0.0]), 1.0
     X = (r + gap + np.sqrt(2.0) * h) * np.array([[np.cos(th), np.sin(th)]])
-    dmin, _ = _cells._box_dist(X[:, 0] - c[0], X[:, 1] - c[1], h)
+    dmin, _ = bounds.box_dist(X[:, 0] - c[0], X[:, 1] - c[1], h)
     assert dmin[0] >= r + gap * (1 - 1e-9)
     b = (dmin - r) * (dmin + r)
-    K3 = _cells._third_bound_obstacle(dmin, b)[0]
+    K3 = bounds.third_bound_obstacle(dmin, b)[0]
     L2 = 2.0 * (dmin[0] ** 2 + r * r) / b[0] ** 2
     rng = np.random.default_rng(seed)
     pts = X[0] + rng.uniform(-h, h, (6, 2))
@@ -358,7 +360,7 @@ def test_parallelogram_distance_is_a_tight_lower_bound(v):
     """Lower bound of the distance from 0 to g + [-1,1] a + [-1,1] b, vs a
     dense-sampling oracle (the exact distance is at most the sampled one)."""
     g, a, b = np.array(v[:2]), np.array(v[2:4]), np.array(v[4:])
-    lb = _cells._parallelogram_dist(g[None], a[None], b[None])[0]
+    lb = cells.parallelogram_dist(g[None], a[None], b[None])[0]
     s = np.linspace(-1, 1, 401)
     S, T = np.meshgrid(s, s)
     P = g + S[..., None] * a + T[..., None] * b
@@ -377,9 +379,9 @@ def test_open_cell_derivatives_match_grad_hess(seed, m, k):
     nf = NavigationFunction(w, random_free_points(w, 1, seed)[0], k)
     t = np.linspace(-nf.R0, nf.R0, 40)
     X = np.stack(np.meshgrid(t, t), -1).reshape(-1, 2)
-    geo = _cells._geometry(nf, X, nf.R0 / 80)
+    geo = cells.cell_tests(P(nf), X, nf.R0 / 80)
     assert len(geo.open_) > 0
-    g, H, _, tabs = _points.grad_hess(nf, X[geo.open_])
+    g, H, _, tabs = points.grad_hess(P(nf), X[geo.open_])
     scale = tabs[:, None]
     assert np.all(np.abs(geo.g - g) <= 1e-12 * scale)
     assert np.allclose(geo.H, H, rtol=1e-11, atol=1e-11 * np.abs(H).max())
@@ -393,9 +395,9 @@ def test_root_refinement_falls_back_to_the_chord_iteration():
     nf = NavigationFunction(w, [-5, 0], 4.0)
     saddle = critical_points(nf)[1].position - nf.c0
     x0 = saddle + [2e-4, -1e-4]
-    _, H, _, _ = _points.grad_hess(nf, x0[None])
+    _, H, _, _ = points.grad_hess(P(nf), x0[None])
     A = np.linalg.inv(H[0])
-    got = _certify._refine_roots(nf, [(x0, A, 0.0)])
+    got = subdivision.refine_roots(P(nf), [(x0, A, 0.0)])
     assert np.hypot(*(got[0] - saddle)) < 1e-10
 
 
@@ -456,8 +458,8 @@ def test_directional_third_derivative_bounds_hold_in_the_cell(seed, m, frac, th,
     clear = min(float(w.clearance(x[None])[0]), float(np.hypot(*(x - goal))))
     h = frac * clear / np.sqrt(2.0)  # the cell is free and misses the goal
     e = np.array([[np.cos(th), np.sin(th)]])
-    valid, K, Ke, Kf = _certify._dir_bounds(nf, X, h, e)
-    v2, K2 = _cells._bounds(nf, X, h)
+    valid, K, Ke, Kf = bounds.dir_bounds(P(nf), X, h, e)
+    v2, K2 = bounds.cell_bounds(P(nf), X, h)
     assert valid[0] and v2[0] and K[0] == pytest.approx(K2[0], rel=1e-12)
     assert Ke[0] <= K[0] * (1 + 1e-12) and Kf[0] <= K[0] * (1 + 1e-12)
     f = np.array([-e[0, 1], e[0, 0]])
@@ -465,11 +467,11 @@ def test_directional_third_derivative_bounds_hold_in_the_cell(seed, m, frac, th,
     pts[:4] = X + h * np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]])
     d = 1e-5 * h
     for v, bound in ((e[0], Ke[0]), (f, Kf[0])):
-        _, Hp, _, _ = _points.grad_hess(nf, pts + d * v)
-        _, Hm, _, _ = _points.grad_hess(nf, pts - d * v)
+        _, Hp, _, _ = points.grad_hess(P(nf), pts + d * v)
+        _, Hm, _, _ = points.grad_hess(P(nf), pts - d * v)
         Me = (Hp - Hm) / (2 * d)
         nrm = np.linalg.norm(Me, 2, axis=(1, 2))
-        assert np.all(nrm <= bound / _cells._SAFETY * (1 + 1e-4))
+        assert np.all(nrm <= bound / bounds.SAFETY * (1 + 1e-4))
 
 
 @pytest.mark.parametrize("gap", [3e-4, 1e-5, 1e-6])

@@ -10,8 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from navfn import NavigationFunction
+from navfn._kernels import evaluate, geometry
 from topo import Disk, InvalidWorldError, SphereWorld
 
+from ..strategies import free_points, worlds_with_goals
 from ._random_worlds import random_free_points, random_world
 
 KS = [1, 3, 10, 100, 1000]
@@ -186,12 +188,12 @@ def test_finite_next_to_boundaries(seed, m, k):
     assert np.all(np.isfinite(g)) and np.all(np.hypot(*g.T) > 1e6)
 
 
-@given(seed=st.integers(0, 10_000), m=st.integers(0, 5), k=st.floats(0.3, 1000.0))
-def test_direction_is_unit_descent(seed, m, k):
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=0.3)[0]
-    nf = NavigationFunction(w, goal, k)
-    p = random_free_points(w, 50, seed + 2, margin=1e-3)
+@given(st.data(), worlds_with_goals(n=1, max_obstacles=5, margin=0.03))
+def test_direction_is_unit_descent(data, wgk):
+    w, goals, ks = wgk
+    nf = NavigationFunction(w, goals[0], ks[0])
+    p = data.draw(free_points(w, 20, margin=1e-4))
+    p = p[np.hypot(*(p - nf.goal).T) > 1e-6 * w.boundary.radius]
     u = nf.direction(p)
     g = nf.psi_gradient(p)
     assert np.all(np.isfinite(u))
@@ -204,17 +206,20 @@ def test_direction_is_unit_descent(seed, m, k):
     assert np.allclose(u[big], ref2, atol=1e-9)
 
 
-@given(seed=st.integers(0, 10_000), m=st.integers(1, 8))
-def test_fast_gradient_matches_precise_kernel(seed, m):
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=0.3)[0]
-    nf = NavigationFunction(w, goal, 3.0)
-    p = random_free_points(w, 3000, seed + 2)  # includes points near boundaries
+@given(st.data(), worlds_with_goals(n=1, min_obstacles=1, max_obstacles=8))
+def test_fast_gradient_matches_precise_kernel(data, wgk):
+    w, goals, _ = wgk
+    nf = NavigationFunction(w, goals[0], 3.0)
+    p = data.draw(free_points(w, 200))  # includes points near boundaries
+    c = w.centers[0]
+    u = (p[:20] - c) / np.hypot(*(p[:20] - c).T)[:, None]
+    p[:20] = c + w.radii[0] * (1 + 10.0 ** -np.arange(3, 13, 0.5))[:, None] * u
+    R0 = w.boundary.radius
+    p = p[(w.clearance(p) > 1e-14 * R0) & (np.hypot(*(p - nf.goal).T) > 1e-6 * R0)]
     q = p - nf.c0
-    _, gb, _, ok = nf._derivs(q, hess=False)
-    assert np.all(ok)
-    d = q - nf._gc
-    ref = 2 * 3.0 * d / np.sum(d * d, axis=1)[:, None] - gb
+    ref = evaluate(geometry(w), q, nf.goal - nf.c0, 3.0, 1, value=False)
+    assert np.all(ref["ok"])
+    ref = ref["gpsi"]  # the precise (difference) form of the same kernel
     got = nf.psi_gradient(p)
     err = np.abs(got - ref).max(axis=1) / np.abs(ref).max(axis=1)
     assert err.max() < 1e-9

@@ -5,7 +5,7 @@ independent oracles.
   exceed the norms of ``D^3 psi(y)[., e, .]`` sampled densely over the disc
   (central differences of :meth:`NavigationFunction.psi_hessian`, checked
   against mpmath), and ``valid`` matches the disc's geometry.
-* ``_kantorovich.root_cells``: every resolved cell is checked with a dense
+* ``kantorovich.root_cells``: every resolved cell is checked with a dense
   Newton oracle written here (on ``psi_gradient`` / ``psi_hessian``, not on
   the certificate's ``_points`` kernels).
 * ``find_critical_points`` end to end against a 250 x 250 dense Newton.
@@ -23,18 +23,16 @@ from hypothesis import strategies as st
 
 from navfn import (
     NavigationFunction,
-    _bounds,
-    _certify,
-    _kantorovich,
-    _points,
     find_critical_points,
 )
+from navfn._certify import bounds, kantorovich, points, subdivision
 from topo import Disk, SphereWorld
 
 from ._mp_oracle import mp_psi
+from ._random_worlds import psi_record as P
 from ._random_worlds import random_free_points, random_world
 
-SAFETY = _bounds._SAFETY  # the bounds are compared after dividing it out
+SAFETY = bounds.SAFETY  # the bounds are compared after dividing it out
 
 
 # --------------------------------------------------------------------------
@@ -166,9 +164,9 @@ def test_disc_bounds_exceed_sampled_third_derivatives(seed, m, frac, th, k):
     h = frac * clear
     e = np.array([[np.cos(th), np.sin(th)]])
     X = (x - nf.c0)[None]
-    valid, K, Ke, Kf = _bounds._dir_bounds(nf, X, h, e, full=True, ball=True)
+    valid, K, Ke, Kf = bounds.dir_bounds(P(nf), X, h, e, full=True, ball=True)
     assert valid[0] and np.isfinite(K[0]) and np.isfinite(Ke[0]) and np.isfinite(Kf[0])
-    _, K2, Ke2, Kf2 = _bounds._dir_bounds(nf, X, h, e, full=False, ball=True)
+    _, K2, Ke2, Kf2 = bounds.dir_bounds(P(nf), X, h, e, full=False, ball=True)
     assert K2 is None and Ke2[0] == Ke[0] and Kf2[0] == Kf[0]
     rng = np.random.default_rng(seed)
     targets = np.vstack([w.centers, nf.goal[None], w.boundary.center[None] + 1e-9])
@@ -202,7 +200,7 @@ def test_disc_bounds_against_mpmath_at_the_nearest_points(seed, m, k):
     th = rng.uniform(0, 2 * np.pi)
     e = np.array([[np.cos(th), np.sin(th)]])
     f = np.array([-e[0, 1], e[0, 0]])
-    valid, _, Ke, Kf = _bounds._dir_bounds(nf, (x - nf.c0)[None], h, e, ball=True)
+    valid, _, Ke, Kf = bounds.dir_bounds(P(nf), (x - nf.c0)[None], h, e, ball=True)
     assert valid[0]
     u = w.centers - x
     near = x + h * u / np.hypot(u[:, 0], u[:, 1])[:, None]
@@ -247,7 +245,7 @@ def test_disc_validity_matches_the_geometry(seed, m, what, over):
     e = np.array([[1.0, 0.0], [0.6, 0.8]])
     X = np.vstack([c, c])
     hs = np.array([reach * (1 + over), 0.99 * free])
-    valid, K, Ke, Kf = _bounds._dir_bounds(nf, X, hs, e, ball=True)
+    valid, K, Ke, Kf = bounds.dir_bounds(P(nf), X, hs, e, ball=True)
     assert valid.tolist() == [False, True]
     assert np.isinf(K[0]) and np.isinf(Ke[0]) and np.isinf(Kf[0])
     assert np.isfinite(Ke[1]) and np.isfinite(Kf[1])
@@ -274,8 +272,8 @@ def test_tangent_discs_are_invalid_or_carry_huge_bounds(seed, m, th):
         ]
     )
     e = np.repeat([[np.cos(th), np.sin(th)]], 3, axis=0)
-    valid, K, Ke, Kf = _bounds._dir_bounds(
-        nf, np.repeat(c[None], 3, 0), hs, e, True, True
+    valid, K, Ke, Kf = bounds.dir_bounds(
+        P(nf), np.repeat(c[None], 3, 0), hs, e, True, True
     )
     for i in range(3):
         assert not valid[i] or min(K[i], Ke[i], Kf[i]) > 1e20
@@ -306,15 +304,15 @@ def test_disc_bounds_batched_equal_looped(seed, m, full):
             a[fin], b[fin], rtol=1e-14, atol=0
         )
 
-    arr = _bounds._dir_bounds(nf, X, hs, e, full=full, ball=True)
+    arr = bounds.dir_bounds(P(nf), X, hs, e, full=full, ball=True)
     assert arr[0][n // 2 :].all()  # the free discs (h < 0.1) are valid
     for i in range(n):
-        one = _bounds._dir_bounds(nf, X[i : i + 1], hs[i], e[i : i + 1], full, True)
+        one = bounds.dir_bounds(P(nf), X[i : i + 1], hs[i], e[i : i + 1], full, True)
         assert one[0][0] == arr[0][i]
         for a, b in zip(one[1:], arr[1:], strict=True):
             assert same(a, None if b is None else b[i : i + 1])
-    scal = _bounds._dir_bounds(nf, X, hs[0], e, full=full, ball=True)
-    rep = _bounds._dir_bounds(nf, X, np.full(n, hs[0]), e, full=full, ball=True)
+    scal = bounds.dir_bounds(P(nf), X, hs[0], e, full=full, ball=True)
+    rep = bounds.dir_bounds(P(nf), X, np.full(n, hs[0]), e, full=full, ball=True)
     assert np.array_equal(scal[0], rep[0])
     for a, b in zip(scal[1:], rep[1:], strict=True):
         assert same(a, b)
@@ -324,8 +322,8 @@ def test_disc_bounds_batched_equal_looped(seed, m, full):
 # 2. root_cells soundness
 def run_root_cells(nf, q, h):
     """``root_cells`` on cells ``q +- h`` (centred) as certify calls it."""
-    g, H, _, _ = _points.grad_hess(nf, q)
-    return _kantorovich.root_cells(nf, q, g, H, h, _certify._SLACK)
+    g, H, _, _ = points.grad_hess(P(nf), q)
+    return kantorovich.root_cells(P(nf), q, g, H, h, subdivision.SLACK)
 
 
 def check_resolved_cells(nf, q, h, roots, rng, n_seed=11):
@@ -382,7 +380,7 @@ def check_resolved_cells(nf, q, h, roots, rng, n_seed=11):
     # and reaches the root
     y = x.copy()
     for _ in range(60):
-        gy, _, _, _ = _points.grad_hess(nf, y)
+        gy, _, _, _ = points.grad_hess(P(nf), y)
         y = y - np.einsum("nij,nj->ni", A, gy)
         assert np.all(np.hypot(*(y - x).T) <= eps * (1 + 1e-6) + tol)
     assert np.all(np.hypot(*(y + c0 - roots[j]).T) <= tol + 1e-9 * eps)

@@ -22,7 +22,6 @@ from navfn import (
     separatrices_many,
     stable_manifold,
 )
-from navfn.flow import _Fields
 from topo import Disk, PathError, SphereWorld
 
 R0 = 10.0
@@ -104,27 +103,6 @@ ks = st.sampled_from([6.0, 12.0, 30.0])
 def axis_nf():
     w = SphereWorld(Disk([0, 0], R0), [Disk([3, 0], 1)])
     return NavigationFunction(w, [-5, 0], k=4)
-
-
-# ------------------------------------------------------------------ kernels
-@given(seeds, ks, st.integers(0, 2**31))
-def test_per_point_kernels_match_navigation_function(seed, k, pseed):
-    w, goal = random_world(seed)
-    nf = NavigationFunction(w, goal, k)
-    pts = np.random.default_rng(pseed).uniform(-9.9, 9.9, (300, 2))
-    pts = pts[w.contains(pts)]
-    f = _Fields(w)
-    q, g, kk = pts - f.c0, np.tile(goal - f.c0, (len(pts), 1)), np.full(len(pts), k)
-    ref = nf.psi_gradient(pts)
-    assert np.allclose(f.grad(q, g, kk), ref, rtol=1e-10, atol=1e-10)
-    assert np.allclose(f.hess(q, g, kk), nf.psi_hessian(pts), rtol=1e-9, atol=1e-9)
-    assert np.allclose(f.psi(q, g, kk), nf.psi(pts), rtol=1e-12, atol=1e-10)
-    h = 1e-6  # central differences of psi, independent of both kernels
-    for e in np.eye(2):
-        fd = (f.psi(q + h * e, g, kk) - f.psi(q - h * e, g, kk)) / (2 * h)
-        assert np.allclose(fd, ref @ e, rtol=1e-5, atol=1e-5)
-    outside = np.array([[3.0 * R0, 0.0]])
-    assert np.isnan(f.grad(outside, g[:1], kk[:1])).all()
 
 
 # -------------------------------------------------------- stable manifolds

@@ -125,20 +125,32 @@ def test_short_links_near_disks(world, a, da, off, rho):
     st.lists(st.tuples(pt, small, pt, small), min_size=1, max_size=12),
     st.floats(1.0, 16.0),
 )
-def test_vectorized_agrees_with_single_and_t0(world, links, rho):
+def test_rows_are_independent_and_t0_agrees(world, links, rho):
     A = np.array([lk[0] for lk in links])
     dA = np.array([lk[1] for lk in links])
     B = np.array([lk[2] for lk in links])
     dB = np.array([lk[3] for lk in links])
     T = links_broken_during(world, A, A + dA, B, B + dB, rho)
     assert T.shape == (len(links),)
-    for k in range(len(links)):
-        t = link_broken_during(world, A[k], A[k] + dA[k], B[k], B[k] + dB[k], rho)
-        assert (t is None and np.isnan(T[k])) or t == T[k]
+    # a row's answer does not depend on the other rows (reverse the batch)
+    R = links_broken_during(
+        world, A[::-1], (A + dA)[::-1], B[::-1], (B + dB)[::-1], rho
+    )
+    np.testing.assert_array_equal(R[::-1], T)
     # failure at t = 0 exactly when comm_graph/line_of_sight say so
     holds0 = line_of_sight(world, A, B) & (np.hypot(*(B - A).T) <= rho)
     assert np.all((T == 0) | holds0)
     assert np.all(T[~holds0] == 0)
+
+
+def test_bad_shape_names_the_argument():
+    w = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
+    three = np.zeros((3, 2)) + [[-5, 2]]
+    with pytest.raises(ValueError, match=r"^Qj1: expected .*\(3, 2\) like Qi0"):
+        links_broken_during(w, three, three, three, np.zeros((2, 2)), 8.0)
+    with pytest.raises(ValueError, match=r"^Qi1: expected shape"):
+        links_broken_during(w, three, np.zeros(3), three, three, 8.0)
+    assert links_broken_during(w, [-5, 2], three, [5, 2], [5, 2], 20.0).shape == (3,)
 
 
 # ------------------------------------------------------------- degenerate

@@ -64,6 +64,38 @@ def test_clearance_matches_brute_force(world, pts):
     assert isinstance(world.clearance(P[0]), float)
 
 
+def brute_obstacle_distance(ob, p):
+    """Signed distance of ``p`` to one obstacle (negative inside)."""
+    if isinstance(ob, Disk):
+        return math.hypot(p[0] - ob.center[0], p[1] - ob.center[1]) - ob.radius
+    V = ob.vertices.tolist()
+    d = min(_seg_dist(p, V[k], V[(k + 1) % len(V)]) for k in range(len(V)))
+    return -d if exact_point_in_open_polygon(*p, [tuple(v) for v in V]) else d
+
+
+@given(worlds(), pts_st)
+def test_obstacle_distances_match_brute_force_and_clearance(world, pts):
+    P = np.array(pts)
+    got = world.obstacle_distances(P)
+    assert got.shape == (len(P), world.n_obstacles)
+    want = np.array(
+        [[brute_obstacle_distance(ob, p) for ob in world.obstacles] for p in pts]
+    ).reshape(len(P), world.n_obstacles)
+    np.testing.assert_allclose(got, want, atol=1e-12, rtol=0)
+    # the sign is the exact predicate: a point is free iff all are positive
+    ws = world.boundary.radius - np.hypot(*(P - world.boundary.center).T)
+    free = (got > 0).all(axis=1) & (
+        circle_sign(P, world.boundary.center, [world.boundary.radius])[:, 0] < 0
+    )
+    assert np.array_equal(world.contains(P), free)
+    if world.n_obstacles:
+        assert np.array_equal(
+            world.clearance(P), np.minimum(world.clearance(P), got.min(axis=1))
+        )
+        assert np.all(world.clearance(P) <= np.maximum(ws, 0) + 1e-12)
+    assert world.obstacle_distances(P[0]).tolist() == got[0].tolist()
+
+
 @given(worlds(), pts_st)
 def test_contains_is_strict_positive_clearance(world, pts):
     P = np.array(pts)

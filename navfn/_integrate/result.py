@@ -73,7 +73,7 @@ class BatchResult(dict):
         )
 
 
-def _split(ids: list, vals: list, n: int, tail: tuple) -> list[np.ndarray]:
+def split_records(ids: list, vals: list, n: int, tail: tuple) -> list[np.ndarray]:
     """Group chronologically appended records by trajectory (stable sort)."""
     if not ids:
         return [np.zeros((0, *tail)) for _ in range(n)]
@@ -84,6 +84,6 @@ def _split(ids: list, vals: list, n: int, tail: tuple) -> list[np.ndarray]:
     return np.split(v[order], np.cumsum(counts)[:-1])
 
 
-def _split_events(ids: list, vals: list, n: int, tail: tuple) -> list[list]:
-    per_event = [_split(i, v, n, tail) for i, v in zip(ids, vals, strict=True)]
+def split_events(ids: list, vals: list, n: int, tail: tuple) -> list[list]:
+    per_event = [split_records(i, v, n, tail) for i, v in zip(ids, vals, strict=True)]
     return [[pe[i] for pe in per_event] for i in range(n)]

@@ -11,14 +11,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._dopri import _dense
+from .dopri import dense
 
 __all__: list[str] = []
 
-_ROOT_ITERS = 100
+ROOT_ITERS = 100
 
 
-def _event_attrs(events) -> tuple[list[Callable], np.ndarray, np.ndarray]:
+def event_attrs(events) -> tuple[list[Callable], np.ndarray, np.ndarray]:
     if events is None:
         return [], np.zeros(0, bool), np.zeros(0)
     if callable(events):
@@ -37,7 +37,7 @@ def _event_attrs(events) -> tuple[list[Callable], np.ndarray, np.ndarray]:
     return events, np.array(terminal, bool), direction
 
 
-def _locate(ev, g_lo, g_hi, t_old, y_old, h, Q, args):
+def locate(ev, g_lo, g_hi, t_old, y_old, h, Q, args):
     """Illinois (bracketing regula falsi) for event roots inside steps.
 
     Vectorized over rows; ``g_lo``/``g_hi`` are the event values at the step
@@ -50,13 +50,13 @@ def _locate(ev, g_lo, g_hi, t_old, y_old, h, Q, args):
     sign_lo = np.sign(glo)
     side = np.zeros(len(h))  # which end moved last: -1 lo, +1 hi
     xtol = 4 * np.finfo(float).eps * (1 + np.abs(t_old)) / np.abs(h)
-    for _ in range(_ROOT_ITERS):
+    for _ in range(ROOT_ITERS):
         with np.errstate(invalid="ignore", divide="ignore"):
             x = (lo * ghi - hi * glo) / (ghi - glo)
         mid = 0.5 * (lo + hi)
         bad = ~np.isfinite(x) | (x <= lo) | (x >= hi)
         x = np.where(bad, mid, x)
-        gx = np.asarray(ev(t_old + x * h, _dense(y_old, h, Q, x), *args), float)
+        gx = np.asarray(ev(t_old + x * h, dense(y_old, h, Q, x), *args), float)
         same = np.sign(gx) == sign_lo
         lo, hi = np.where(same, x, lo), np.where(same, hi, x)
         # Illinois: an end kept twice in a row has its value halved

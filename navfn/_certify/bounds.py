@@ -1,6 +1,6 @@
 """Box distances and closed-form derivative bounds over square cells.
 
-Part of the certificate (see :mod:`navfn._certify` and :mod:`navfn._cells`):
+Part of the certificate (see :mod:`navfn._certify.subdivision` and :mod:`navfn._certify.cells`):
 square cells ``X +- h`` in coordinates centred on ``c0``; per-obstacle arrays
 are obstacle-major, shape (M, n).
 """
@@ -11,12 +11,12 @@ import numpy as np
 
 __all__: list[str] = []
 
-_SAFETY = 1.05  # multiplies every upper bound
+SAFETY = 1.05  # multiplies every upper bound
 
 
 # --------------------------------------------------------------------------
 # cell geometry and bounds
-def _box_dist(dx: np.ndarray, dy: np.ndarray, h) -> tuple[np.ndarray, np.ndarray]:
+def box_dist(dx: np.ndarray, dy: np.ndarray, h) -> tuple[np.ndarray, np.ndarray]:
     """Min and max distance from a point to squares offset (dx, dy), half-width h."""
     ax, ay = np.abs(dx), np.abs(dy)
     mx = ax - h
@@ -34,8 +34,8 @@ def _box_dist(dx: np.ndarray, dy: np.ndarray, h) -> tuple[np.ndarray, np.ndarray
     return np.sqrt(mx, out=mx), np.sqrt(ax, out=ax)
 
 
-def _box_dmin(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
-    """The ``dmin`` of :func:`_box_dist` alone (same operations)."""
+def box_dmin(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
+    """The ``dmin`` of :func:`box_dist` alone (same operations)."""
     mx = np.abs(dx) - h
     np.maximum(mx, 0.0, out=mx)
     my = np.abs(dy) - h
@@ -46,8 +46,8 @@ def _box_dmin(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
     return np.sqrt(mx, out=mx)
 
 
-def _box_dmax(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
-    """The ``dmax`` of :func:`_box_dist` alone (same operations)."""
+def box_dmax(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
+    """The ``dmax`` of :func:`box_dist` alone (same operations)."""
     ax = np.abs(dx) + h
     ay = np.abs(dy) + h
     ax *= ax
@@ -56,8 +56,8 @@ def _box_dmax(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
     return np.sqrt(ax, out=ax)
 
 
-def _box_dist2(dx: np.ndarray, dy: np.ndarray, h):
-    """``(dmin, dmin**2, dmax**2)`` as :func:`_box_dist`, in place."""
+def box_dist2(dx: np.ndarray, dy: np.ndarray, h):
+    """``(dmin, dmin**2, dmax**2)`` as :func:`box_dist`, in place."""
     ax, ay = np.abs(dx), np.abs(dy)
     mx = ax - h
     np.maximum(mx, 0.0, out=mx)
@@ -75,9 +75,10 @@ def _box_dist2(dx: np.ndarray, dy: np.ndarray, h):
     return dmin, mx, ax
 
 
-def _angles(ux, uy, vx, vy, vn, un, sd, far, want_cmax=True):
-    """Min ``|sin|`` and max ``cos`` of the angle between ``u`` and ``v`` when
-    ``u`` ranges over a disk of radius ``rho`` around ``(ux, uy)``.
+def angles(ux, uy, vx, vy, vn, un, sd, far, want_cmax=True):
+    """Min ``|sin|`` and max ``cos`` of the angle between ``u`` and ``v``.
+
+    Here ``u`` ranges over a disk of radius ``rho`` around ``(ux, uy)``.
 
     The caller passes ``un = |u|``, ``sd = min(rho / un, 1)`` (the sine of
     the angular spread) and ``far = un > rho``, and ignores floating-point
@@ -96,7 +97,7 @@ def _angles(ux, uy, vx, vy, vn, un, sd, far, want_cmax=True):
     return np.fmax(smin, 0.0), np.fmin(cmax, 1.0)  # NaN (u = 0) -> 0, 1
 
 
-def _third_bound(u: np.ndarray, b: np.ndarray) -> np.ndarray:
+def third_bound(u: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Bound on ``||D^3 log(R0^2 - |q|^2)||`` for ``|q| <= u``, ``beta_0 >= b``.
 
     The symmetric trilinear form's norm is ``max_v |D^3[v, v, v]|``; here
@@ -106,9 +107,8 @@ def _third_bound(u: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (12.0 * u + 16.0 * u**3 * ib) * ib * ib
 
 
-def _third_bound_obstacle(u: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Bound on ``||D^3 log(|q - c|^2 - r^2)||`` for ``|q - c| <= u``,
-    ``beta >= b``.
+def third_bound_obstacle(u: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Bound on ``||D^3 log(|q - c|^2 - r^2)||`` for ``|q - c| <= u``, ``beta >= b``.
 
     ``D^3[v,v,v] = t (16 t^2/beta^3 - 12/beta^2)`` with ``t = (q - c).v``,
     ``|t| <= |q - c|``; its maximum modulus is at ``|t| = |q - c|`` (where
@@ -136,33 +136,33 @@ def _third_bound_obstacle(u: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.maximum(t, w)
 
 
-def _bounds(nf, X: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+def cell_bounds(ps, X: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """``(valid, K)`` only: psi smooth on the closed cells, D^3 bound."""
-    R0, r = nf.R0, nf.radii
-    gmin = _box_dist(X[:, 0] - nf._gc[0], X[:, 1] - nf._gc[1], h)[0]
-    d0max = _box_dist(X[:, 0], X[:, 1], h)[1]
+    R0, r = ps.R0, ps.radii
+    gmin = box_dist(X[:, 0] - ps.gc[0], X[:, 1] - ps.gc[1], h)[0]
+    d0max = box_dist(X[:, 0], X[:, 1], h)[1]
     valid = (gmin > 0) & (d0max < R0)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        K = 4.0 * nf.k / gmin**3 + _third_bound(d0max, (R0 - d0max) * (R0 + d0max))
+        K = 4.0 * ps.k / gmin**3 + third_bound(d0max, (R0 - d0max) * (R0 + d0max))
         if len(r):
-            dmin, dmax = _box_dist(
-                X[:, 0, None] - nf._cc[None, :, 0],
-                X[:, 1, None] - nf._cc[None, :, 1],
+            dmin, dmax = box_dist(
+                X[:, 0, None] - ps.cc[None, :, 0],
+                X[:, 1, None] - ps.cc[None, :, 1],
                 h,
             )
             valid &= np.all(dmin > r, axis=1)
-            K += _third_bound_obstacle(dmin, (dmin - r) * (dmin + r)).sum(axis=1)
-    return valid, np.where(valid, _SAFETY * K, np.inf)
+            K += third_bound_obstacle(dmin, (dmin - r) * (dmin + r)).sum(axis=1)
+    return valid, np.where(valid, SAFETY * K, np.inf)
 
 
-def _disc_dmin(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
+def disc_dmin(dx: np.ndarray, dy: np.ndarray, h) -> np.ndarray:
     """Least distance from a point to the discs of radius h offset (dx, dy)."""
     d = np.sqrt(dx * dx + dy * dy)
     d -= h
     return np.maximum(d, 0.0, out=d)
 
 
-def _eig_frame(H: np.ndarray):
+def eig_frame(H: np.ndarray):
     """Eigenvectors and eigenvalues of symmetric 2x2 matrices.
 
     Returns ``(e, lam_e, lam_f)``: the unit eigenvector ``e`` (n, 2) of the
@@ -175,11 +175,11 @@ def _eig_frame(H: np.ndarray):
     return np.stack([np.cos(t), np.sin(t)], axis=1), m + r, m - r
 
 
-def _dir_bounds(nf, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=False):
+def dir_bounds(ps, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=False):
     """Directional third-derivative bounds over the cells ``X +- h``.
 
     Returns ``(valid, K, Ke, Kf)``: ``valid`` and ``K`` as
-    :func:`navfn._cells._bounds` (psi smooth on the closed cells; full
+    :func:`cell_bounds` (psi smooth on the closed cells; full
     ``||D^3 psi||`` bound), and bounds on
     ``||D^3 psi(y)[., e, .]||`` and ``||D^3 psi(y)[., f, .]||`` (operator
     norms of the symmetric matrices ``M_e = D^3 psi(y)[., e, .]``) for ``y``
@@ -199,7 +199,7 @@ def _dir_bounds(nf, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=Fal
     16 (y.e) y y^T / b^3`` (``b = R0^2 - |y|^2``), bounded the same way at
     the cell's farthest point ``d0max`` (all factors increase in ``|y|``).
     Each term's bound is also at most its full ``||D^3||`` bound
-    (:func:`_third_bound_obstacle`, :func:`_third_bound`), so the smaller of
+    (:func:`third_bound_obstacle`, :func:`third_bound`), so the smaller of
     the two is taken.  The goal's ``k log |y - q_f|^2`` gains nothing
     (``||M_e|| >= 4 k / |u|^3``, its full norm) and keeps ``4 k / gmin^3``.
     Near an obstacle (``beta << |u|^2``) the full bound is about
@@ -212,32 +212,32 @@ def _dir_bounds(nf, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=Fal
     squares (nearest and farthest distances ``|X - c| -+ h``, and
     ``|e.(y - X)| <= h``); ``h`` may be an array, one per point.
     """
-    R0, r = nf.R0, nf.radii
+    R0, r = ps.R0, ps.radii
     if ball:
         s = h  # |e.(y - X)|, |f.(y - X)| <= s
-        dmin_ = _disc_dmin
-        gmin = dmin_(X[:, 0] - nf._gc[0], X[:, 1] - nf._gc[1], h)
+        dmin_ = disc_dmin
+        gmin = dmin_(X[:, 0] - ps.gc[0], X[:, 1] - ps.gc[1], h)
         d0max = np.hypot(X[:, 0], X[:, 1]) + h
     else:
         s = h * (np.abs(e[:, 0]) + np.abs(e[:, 1]))
-        dmin_ = _box_dmin
-        gmin = _box_dmin(X[:, 0] - nf._gc[0], X[:, 1] - nf._gc[1], h)
-        d0max = _box_dmax(X[:, 0], X[:, 1], h)
+        dmin_ = box_dmin
+        gmin = box_dmin(X[:, 0] - ps.gc[0], X[:, 1] - ps.gc[1], h)
+        d0max = box_dmax(X[:, 0], X[:, 1], h)
     valid = (gmin > 0) & (d0max < R0)
     out = []
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         b0 = (R0 - d0max) * (R0 + d0max)
-        plain0 = _third_bound(d0max, b0)
-        base = 4.0 * nf.k / gmin**3
+        plain0 = third_bound(d0max, b0)
+        base = 4.0 * ps.k / gmin**3
         a0 = 4.0 * d0max / (b0 * b0)
         c0 = 8.0 / (b0 * b0) + 16.0 * d0max * d0max / (b0 * b0 * b0)
         if len(r):
-            ux = X[None, :, 0] - nf._cc[:, 0, None]
-            uy = X[None, :, 1] - nf._cc[:, 1, None]
+            ux = X[None, :, 0] - ps.cc[:, 0, None]
+            uy = X[None, :, 1] - ps.cc[:, 1, None]
             dmin = dmin_(ux, uy, h)
             valid &= np.all(dmin > r[:, None], axis=0)
             b = (dmin - r[:, None]) * (dmin + r[:, None])
-            plain = _third_bound_obstacle(dmin, b)
+            plain = third_bound_obstacle(dmin, b)
             bb = b * b
             aj = 4.0 * dmin / bb
             cj = 16.0 * dmin  # in place: 8 / bb + 16 dmin dmin / (bb b)
@@ -248,7 +248,7 @@ def _dir_bounds(nf, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=Fal
             K = base + plain0
             if len(r):
                 K = K + plain.sum(axis=0)
-            out.append(np.where(valid, _SAFETY * K, np.inf))
+            out.append(np.where(valid, SAFETY * K, np.inf))
         else:
             out.append(None)
         for vx, vy in ((e[:, 0], e[:, 1]), (-e[:, 1], e[:, 0])):
@@ -262,5 +262,5 @@ def _dir_bounds(nf, X: np.ndarray, h, e: np.ndarray, full: bool = True, ball=Fal
                 tj *= cj
                 tj += aj
                 K = K + np.minimum(tj, plain, out=tj).sum(axis=0)
-            out.append(np.where(valid, _SAFETY * K, np.inf))
+            out.append(np.where(valid, SAFETY * K, np.inf))
     return valid, out[0], out[1], out[2]

@@ -8,11 +8,12 @@ callables in the style of :func:`scipy.integrate.solve_ivp` (``terminal`` and
 output.  The result is a :class:`BatchResult`, a dict with attribute access
 like scipy's ``OdeResult``.
 
-This module is private: ``navfn.manifolds`` uses it for stable manifolds and
-descent paths.  Its reference in the tests is ``solve_ivp(method="RK45")``,
-which uses the same pair.  The pair's coefficients and dense output live in
-``navfn._dopri``, event options and location in ``navfn._events`` and the
-result object in ``navfn._batch_result``; all are re-exported here.
+Private: ``navfn.flow`` and ``navfn.manifolds`` trace descent paths and
+stable manifolds with it.  Its reference in the tests is
+``solve_ivp(method="RK45")``, which uses the same pair.  The pair's
+coefficients and dense output live in :mod:`navfn._integrate.dopri`, event
+options and location in :mod:`navfn._integrate.events` and the result object
+in :mod:`navfn._integrate.result`.
 """
 
 from __future__ import annotations
@@ -21,27 +22,27 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ._batch_result import STATUS_MESSAGES, BatchResult, _split, _split_events
-from ._dopri import (
-    _A,
-    _B,
-    _C,
-    _E,
-    _ERR_EXP,
-    _MAX_FACTOR,
-    _MIN_FACTOR,
-    _P,
-    _SAFETY,
-    _dense,
-    _initial_step,
-    _rms,
+from .dopri import (
+    ERR_EXP,
+    MAX_FACTOR,
+    MIN_FACTOR,
+    RK_A,
+    RK_B,
+    RK_C,
+    RK_E,
+    RK_P,
+    SAFETY,
+    dense,
+    initial_step,
+    rms,
 )
-from ._events import _event_attrs, _locate
+from .events import event_attrs, locate
+from .result import STATUS_MESSAGES, BatchResult, split_events, split_records
 
-__all__ = ["BatchResult", "STATUS_MESSAGES", "solve_batch"]
+__all__ = ["solve_batch"]
 
 
-def _sub(args: tuple, rows: np.ndarray) -> tuple:
+def sub_args(args: tuple, rows: np.ndarray) -> tuple:
     return tuple(a[rows] for a in args)
 
 
@@ -134,7 +135,7 @@ def solve_batch(
     for i, a in enumerate(args):
         if a.ndim == 0 or a.shape[0] != n:
             raise ValueError(f"args[{i}]: leading dimension must be n = {n}")
-    evs, terminal, direction = _event_attrs(events)
+    evs, terminal, direction = event_attrs(events)
     n_ev = len(evs)
 
     t = np.full(n, t0)
@@ -159,8 +160,8 @@ def solve_batch(
         h = np.full(n, 1e-6)
         ok = ~bad
         if np.any(ok):
-            h[ok] = _initial_step(
-                fun, t[ok], y[ok], f[ok], _sub(args, ok), rtol, atol, max_step
+            h[ok] = initial_step(
+                fun, t[ok], y[ok], f[ok], sub_args(args, ok), rtol, atol, max_step
             )
             nfev += 1
     else:
@@ -172,20 +173,20 @@ def solve_batch(
     while active.size and iters < max_steps:
         iters += 1
         ta, ya, fa = t[active], y[active], f[active]
-        arg = _sub(args, active)
+        arg = sub_args(args, active)
         ha = np.minimum(h[active], t1[active] - ta)
         na = active.size
         K = np.empty((7, na, d))
         K2 = K.reshape(7, na * d)  # a view: stage combinations as mat-vecs
         K[0] = fa
         for s in range(1, 6):
-            dy = (_A[s, :s] @ K2[:s]).reshape(na, d) * ha[:, None]
-            K[s] = fun(ta + _C[s] * ha, ya + dy, *arg)
-        y_new = ya + ha[:, None] * (_B @ K2[:6]).reshape(na, d)
+            dy = (RK_A[s, :s] @ K2[:s]).reshape(na, d) * ha[:, None]
+            K[s] = fun(ta + RK_C[s] * ha, ya + dy, *arg)
+        y_new = ya + ha[:, None] * (RK_B @ K2[:6]).reshape(na, d)
         K[6] = fun(ta + ha, y_new, *arg)
         nfev += 6
         scale = atol + np.maximum(np.abs(ya), np.abs(y_new)) * rtol
-        err = _rms(ha[:, None] * (_E @ K2).reshape(na, d) / scale)
+        err = rms(ha[:, None] * (RK_E @ K2).reshape(na, d) / scale)
         finite = np.all(np.isfinite(y_new), axis=1) & np.all(np.isfinite(K[6]), axis=1)
         err = np.where(finite & np.isfinite(err), err, np.inf)
         acc = err <= 1.0
@@ -194,13 +195,13 @@ def solve_batch(
         with np.errstate(divide="ignore"):
             fac = np.where(
                 err == 0,
-                _MAX_FACTOR,
-                _SAFETY * np.power(np.maximum(err, 1e-300), _ERR_EXP),
+                MAX_FACTOR,
+                SAFETY * np.power(np.maximum(err, 1e-300), ERR_EXP),
             )
-        fac = np.where(np.isfinite(err), fac, _MIN_FACTOR)
-        fac_acc = np.minimum(_MAX_FACTOR, fac)
+        fac = np.where(np.isfinite(err), fac, MIN_FACTOR)
+        fac_acc = np.minimum(MAX_FACTOR, fac)
         fac_acc = np.where(rejected[active], np.minimum(1.0, fac_acc), fac_acc)
-        fac_rej = np.maximum(_MIN_FACTOR, np.minimum(fac, 1.0))
+        fac_rej = np.maximum(MIN_FACTOR, np.minimum(fac, 1.0))
         h_new = np.where(acc, ha * fac_acc, ha * fac_rej)
         h[active] = np.minimum(h_new, max_step)
         rejected[active] = ~acc
@@ -216,9 +217,9 @@ def solve_batch(
         rows = active[ia]
         t_old, y_old, h_acc = ta[ia], ya[ia], ha[ia]
         t_end, y_end = ta[ia] + ha[ia], y_new[ia]
-        Q = (_P.T @ K2.reshape(7, na, d)[:, ia].reshape(7, -1)).reshape(4, ia.size, d)
+        Q = (RK_P.T @ K2.reshape(7, na, d)[:, ia].reshape(7, -1)).reshape(4, ia.size, d)
         Q = Q.transpose(1, 2, 0)  # (m, d, 4)
-        arg_acc = _sub(args, rows)
+        arg_acc = sub_args(args, rows)
         theta_stop = np.full(ia.size, np.inf)
         roots = []
         if n_ev:
@@ -236,7 +237,7 @@ def solve_batch(
                 if not w.size:
                     roots.append((w, np.zeros(0)))
                     continue
-                th = _locate(
+                th = locate(
                     ev,
                     g_old[w, e],
                     g_new[w, e],
@@ -244,7 +245,7 @@ def solve_batch(
                     y_old[w],
                     h_acc[w],
                     Q[w],
-                    _sub(arg_acc, w),
+                    sub_args(arg_acc, w),
                 )
                 th = np.where(g_old[w, e] == 0, 0.0, th)
                 roots.append((w, th))
@@ -260,13 +261,13 @@ def solve_batch(
                 k = np.flatnonzero(keep)
                 rec_id.append(rows[k])
                 rec_t.append(t_old[k] + theta[k] * h_acc[k])
-                rec_y.append(_dense(y_old[k], h_acc[k], Q[k], theta[k]))
+                rec_y.append(dense(y_old[k], h_acc[k], Q[k], theta[k]))
         stop = np.isfinite(theta_stop)
         if np.any(stop):
             s = np.flatnonzero(stop)
             th = theta_stop[s]
             t_end[s] = t_old[s] + th * h_acc[s]
-            y_end[s] = _dense(y_old[s], h_acc[s], Q[s], th)
+            y_end[s] = dense(y_old[s], h_acc[s], Q[s], th)
             status[rows[s]] = 1
         for e, (w, th) in enumerate(roots):
             keep = th <= theta_stop[w]
@@ -274,7 +275,7 @@ def solve_batch(
                 w, th = w[keep], th[keep]
                 ev_id[e].append(rows[w])
                 ev_t[e].append(t_old[w] + th * h_acc[w])
-                ev_y[e].append(_dense(y_old[w], h_acc[w], Q[w], th))
+                ev_y[e].append(dense(y_old[w], h_acc[w], Q[w], th))
         t[rows], y[rows] = t_end, y_end
         f[rows] = K[6, ia]
         n_steps[rows] += 1
@@ -287,10 +288,10 @@ def solve_batch(
     status[status == 99] = -2
 
     return BatchResult(
-        t=_split(rec_id, rec_t, n, ()),
-        y=_split(rec_id, rec_y, n, (d,)),
-        t_events=_split_events(ev_id, ev_t, n, ()),
-        y_events=_split_events(ev_id, ev_y, n, (d,)),
+        t=split_records(rec_id, rec_t, n, ()),
+        y=split_records(rec_id, rec_y, n, (d,)),
+        t_events=split_events(ev_id, ev_t, n, ()),
+        y_events=split_events(ev_id, ev_y, n, (d,)),
         t_final=t,
         y_final=y,
         status=status,

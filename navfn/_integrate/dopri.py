@@ -13,8 +13,8 @@ __all__: list[str] = []
 
 # Dormand–Prince 5(4) tableau with Shampine's dense output (as scipy's RK45).
 # fmt: off
-_C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
-_A = np.array([
+RK_C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
+RK_A = np.array([
     [0, 0, 0, 0, 0],
     [1 / 5, 0, 0, 0, 0],
     [3 / 40, 9 / 40, 0, 0, 0],
@@ -22,10 +22,10 @@ _A = np.array([
     [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0],
     [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
 ])
-_B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
-_E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525,
+RK_B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+RK_E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525,
                1 / 40])
-_P = np.array([
+RK_P = np.array([
     [1, -8048581381 / 2820520608, 8663915743 / 2820520608,
      -12715105075 / 11282082432],
     [0, 0, 0, 0],
@@ -39,29 +39,29 @@ _P = np.array([
     [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
 ])
 # fmt: on
-_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
-_ERR_EXP = -1 / 5
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+ERR_EXP = -1 / 5
 
 
-def _rms(x: np.ndarray) -> np.ndarray:
+def rms(x: np.ndarray) -> np.ndarray:
     return np.sqrt(np.mean(x * x, axis=1))
 
 
-def _dense(y_old, h, Q, theta):
+def dense(y_old, h, Q, theta):
     """Quartic dense output at fractions ``theta`` (m,) of the steps."""
     p = np.cumprod(np.repeat(theta[:, None], 4, axis=1), axis=1)  # (m, 4)
     return y_old + h[:, None] * (Q * p[:, None, :]).sum(axis=2)
 
 
-def _initial_step(fun, t0, y0, f0, args, rtol, atol, max_step):
+def initial_step(fun, t0, y0, f0, args, rtol, atol, max_step):
     """Vectorized version of scipy's ``select_initial_step`` (order 5)."""
     scale = atol + np.abs(y0) * rtol
-    d0, d1 = _rms(y0 / scale), _rms(f0 / scale)
+    d0, d1 = rms(y0 / scale), rms(f0 / scale)
     h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.maximum(d1, 1e-300))
     h0 = np.minimum(h0, max_step)
     y1 = y0 + h0[:, None] * f0
     f1 = np.asarray(fun(t0 + h0, y1, *args), dtype=float)
-    d2 = _rms((f1 - f0) / scale) / h0
+    d2 = rms((f1 - f0) / scale) / h0
     dmax = np.maximum(d1, d2)
     with np.errstate(divide="ignore"):
         h1 = np.where(

@@ -1,12 +1,13 @@
 """The subdivision certificate behind :func:`navfn.critical_points`.
 
 Point kernels (psi's gradient and Hessian, batched Newton) are in
-:mod:`navfn._points`; box and disc derivative bounds in :mod:`navfn._bounds`;
-the analytic cell tests in :mod:`navfn._cells`; the one-root test in
-:mod:`navfn._kantorovich`.
+:mod:`navfn._certify.points`; box and disc derivative bounds in :mod:`navfn._certify.bounds`;
+the analytic cell tests in :mod:`navfn._certify.cells`; the one-root test in
+:mod:`navfn._certify.kantorovich`.
 
 Everything here works in coordinates centred on the workspace centre ``c0``
-(``nf._cc`` are the centred obstacle centres, ``nf._gc`` the centred goal).
+(``ps`` is the :class:`navfn._kernels.Psi` record: ``ps.cc`` the centred
+obstacle centres, ``ps.gc`` the centred goal).
 
 The certificate covers the workspace with a tree of square cells (each
 split 3 x 3) and resolves every cell by one of:
@@ -25,10 +26,10 @@ split 3 x 3) and resolves every cell by one of:
   ``lam``), ``e.grad psi(x) = e.g + lam e.(x - q) + e.R(x)`` with
   ``R(x) = int_0^1 (1 - t) D^3 psi(q + t v)[v, v, .] dt``, ``v = x - q``, so
   ``|e.R(x)| <= K_e rho**2 / 2`` where ``K_e`` bounds the directional
-  ``||D^3 psi[., e, .]||`` over the cell (:func:`_dir_bounds`); the cell is
+  ``||D^3 psi[., e, .]||`` over the cell (:func:`dir_bounds`); the cell is
   excluded when ``|e.g| - |lam| h (|e_x| + |e_y|) > K_e rho**2 / 2`` for
   either eigenvector;
-* **one root** (:mod:`navfn._kantorovich`) - two Newton steps from the
+* **one root** (:mod:`navfn._certify.kantorovich`) - two Newton steps from the
   cell centre give a point ``x*``; with ``A = H(x*)^-1``, ``eta >=
   |A grad psi(x*)|`` and ``L`` the preconditioned Lipschitz bound
   ``(K_e^2 / lam_e^2 + K_f^2 / lam_f^2)^(1/2)`` of ``A D grad psi`` over
@@ -50,18 +51,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kantorovich
-from ._bounds import _dir_bounds, _eig_frame
-from ._cells import _geometry, _parallelogram_dist
-from ._points import grad_hess, newton, sym_eig_abs_min
+from . import kantorovich
+from .bounds import dir_bounds, eig_frame
+from .cells import cell_tests, parallelogram_dist
+from .points import grad_hess, newton, sym_eig_abs_min
 
 __all__: list[str] = []
 
-_SLACK = 1e-11  # relative rounding allowance on computed gradients
-_SPLIT = 3  # children per side when a cell is split
-_HOPE = 2.0  # one-root test only where (cell's L bound) * rho < _HOPE
-_MIN_ROOT_BATCH = 64  # smaller batches of root tests wait (see certify)
-_DEFER_MIN_H = 1e-4  # ... while the cells are larger than this times R0
+SLACK = 1e-11  # relative rounding allowance on computed gradients
+SPLIT = 3  # children per side when a cell is split
+HOPE = 2.0  # one-root test only where (cell's L bound) * rho < HOPE
+MIN_ROOT_BATCH = 64  # smaller batches of root tests wait (see certify)
+DEFER_MIN_H = 1e-4  # ... while the cells are larger than this times R0
 
 
 # --------------------------------------------------------------------------
@@ -79,7 +80,7 @@ class Certificate:
 
 
 def certify(
-    nf,
+    ps,
     *,
     max_depth: int = 30,
     max_cells: int = 600_000,
@@ -92,7 +93,7 @@ def certify(
     a degenerate critical point, or in gaps narrower than about that), or
     beyond ``max_depth`` levels / ``max_cells`` cells, are left unresolved.
     """
-    R0 = nf.R0
+    R0 = ps.R0
     h = R0 / init
     t = (np.arange(init) + 0.5) * (2 * h) - R0
     X = np.stack(np.meshgrid(t, t, indexing="ij"), -1).reshape(-1, 2)
@@ -100,14 +101,14 @@ def certify(
     covers: list[np.ndarray] = []  # uniqueness radii s of the roots' discs
     n_cells = n_exc = n_an = n_root = 0
     unresolved = np.empty((0, 3))
-    # children on a _SPLIT x _SPLIT grid
-    o = 2.0 * np.arange(_SPLIT) - (_SPLIT - 1)
+    # children on a SPLIT x SPLIT grid
+    o = 2.0 * np.arange(SPLIT) - (SPLIT - 1)
     offs = np.stack(np.meshgrid(o, o, indexing="ij"), -1).reshape(-1, 2)
     for _depth in range(max_depth):
         if not len(X):
             break
         n_cells += len(X)
-        geo = _geometry(nf, X, h)
+        geo = cell_tests(ps, X, h)
         an = geo.inside
         n_an += int(an.sum())
         split = ~an & ~geo.valid
@@ -116,19 +117,19 @@ def certify(
             q = X.take(idx, axis=0)
             g, H, tabs, K = geo.g, geo.H, geo.tabs, geo.K
             rho = h * np.sqrt(2.0)
-            dist = _parallelogram_dist(g, H[:, :, 0] * h, H[:, :, 1] * h)
+            dist = parallelogram_dist(g, H[:, :, 0] * h, H[:, :, 1] * h)
             hn = np.abs(H).sum(axis=(1, 2))
-            slack = _SLACK * (tabs + hn * rho)
+            slack = SLACK * (tabs + hn * rho)
             exc = dist > 0.5 * K * rho * rho + slack
             # preconditioned exclusion, in each eigen-direction of H, on the
             # cells left open
             o = np.flatnonzero(~exc)
             qo, go, Ho, Ko = (a.take(o, axis=0) for a in (q, g, H, K))
-            e, lam_e, lam_f = _eig_frame(Ho)
+            e, lam_e, lam_f = eig_frame(Ho)
             if _depth == 0:  # coarse cells: the directional bounds resolve ~nothing
                 Ke = Kf = np.full(len(o), np.inf)
             else:
-                _, _, Ke, Kf = _dir_bounds(nf, qo, h, e, full=False)
+                _, _, Ke, Kf = dir_bounds(ps, qo, h, e, full=False)
             sp = h * (np.abs(e[:, 0]) + np.abs(e[:, 1]))
             ge = np.abs(e[:, 0] * go[:, 0] + e[:, 1] * go[:, 1])
             gf = np.abs(e[:, 0] * go[:, 1] - e[:, 1] * go[:, 0])
@@ -144,7 +145,7 @@ def certify(
             lam_min, _ = sym_eig_abs_min(Ho)
             with np.errstate(divide="ignore", invalid="ignore"):
                 th = np.fmin(Ko / lam_min, np.hypot(Ke / lam_e, Kf / lam_f))
-                hope = th * rho < _HOPE
+                hope = th * rho < HOPE
             cand = np.flatnonzero(~exo & hope)
             keep = np.zeros(len(q), dtype=bool)
             keep[o[~exo & ~hope]] = True
@@ -152,30 +153,30 @@ def certify(
             # defer small batches while the next level exists anyway
             # (deferring is sound: the cells are split and tested again)
             later = split.any() or keep.any()
-            if len(cand) < _MIN_ROOT_BATCH and later and h > _DEFER_MIN_H * R0:
+            if len(cand) < MIN_ROOT_BATCH and later and h > DEFER_MIN_H * R0:
                 keep[o[cand]] = True
                 cand = cand[:0]
             if len(cand):
                 qc, gc, Hc = (a.take(cand, axis=0) for a in (qo, go, Ho))
-                ok, xr, Ar, er, sr = _kantorovich.root_cells(nf, qc, gc, Hc, h, _SLACK)
+                ok, xr, Ar, er, sr = kantorovich.root_cells(ps, qc, gc, Hc, h, SLACK)
                 roots.extend(zip(xr, Ar, er, strict=True))
                 covers.append(sr)
                 n_root += int(ok.sum())
                 keep[o[cand[~ok]]] = True
             split[idx[keep]] = True
         S = X.compress(split, axis=0)
-        if h / _SPLIT < min_size * R0 or n_cells + len(offs) * len(S) > max_cells:
+        if h / SPLIT < min_size * R0 or n_cells + len(offs) * len(S) > max_cells:
             unresolved = np.c_[S, np.full(len(S), h)]
             X = np.empty((0, 2))
             break
-        h /= _SPLIT
+        h /= SPLIT
         X = (S[:, None, :] + h * offs[None]).reshape(-1, 2)
     else:
         unresolved = np.c_[X, np.full(len(X), h)]
-    R = _refine_roots(nf, roots).reshape(-1, 2)
+    R = refine_roots(ps, roots).reshape(-1, 2)
     if roots:
         X0 = np.array([x for x, _, _ in roots])
-        R = R[_distinct(R, X0, np.concatenate(covers))]
+        R = R[distinct(R, X0, np.concatenate(covers))]
     return Certificate(
         roots=R,
         certified=len(unresolved) == 0,
@@ -187,7 +188,7 @@ def certify(
     )
 
 
-def _distinct(R: np.ndarray, X0: np.ndarray, s: np.ndarray) -> np.ndarray:
+def distinct(R: np.ndarray, X0: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Indices of one report per distinct root (proven, not by a tolerance).
 
     Report ``i`` certified that its disc ``B(X0_i, s_i)`` holds exactly one
@@ -209,7 +210,7 @@ def _distinct(R: np.ndarray, X0: np.ndarray, s: np.ndarray) -> np.ndarray:
     return np.array(keep, dtype=int)
 
 
-def _refine_roots(nf, roots) -> np.ndarray:
+def refine_roots(ps, roots) -> np.ndarray:
     """Polish the certified roots to ~1e-13 (batched Newton on all of them).
 
     Each Newton limit is accepted when it lies in its root's existence ball
@@ -222,14 +223,14 @@ def _refine_roots(nf, roots) -> np.ndarray:
     X0 = np.array([x for x, _, _ in roots])
     A = np.array([a for _, a, _ in roots])
     rad = np.array([r for _, _, r in roots])
-    xs, conv = newton(nf, X0, 1e-13, 30)
-    tol = 1e-12 * nf.R0
+    xs, conv = newton(ps, X0, 1e-13, 30)
+    tol = 1e-12 * ps.R0
     off = np.hypot(*(xs - X0).T)
     bad = np.flatnonzero(~conv | (off > rad + tol))
     if len(bad):
         x = X0[bad].copy()
         for _ in range(200):
-            g, _, _, _ = grad_hess(nf, x)
+            g, _, _, _ = grad_hess(ps, x)
             st = np.einsum("nij,nj->ni", A[bad], g)
             x -= st
             if np.all(np.hypot(st[:, 0], st[:, 1]) <= tol):

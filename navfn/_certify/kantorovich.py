@@ -1,10 +1,10 @@
-"""The one-root cell test of the certificate (see :mod:`navfn._certify`).
+"""The one-root cell test of the certificate (see :mod:`navfn._certify.subdivision`).
 
 A cell ``C = q +- h`` (centred coordinates) is resolved when a Newton point
 ``x*`` near it carries a ball ``B(x*, s)`` that contains ``C`` and in which
 ``grad psi`` has exactly one zero.  The argument is of Kantorovich type,
 with the preconditioned directional bound of
-:func:`navfn._bounds._dir_bounds` (on discs):
+:func:`navfn._certify.bounds.dir_bounds` (on discs):
 
 Let ``H = D grad psi(x*)`` have eigenpairs ``(lam_e, e)`` and ``(lam_f,
 f)``, ``A = H^-1``, and let ``K_e``, ``K_f`` bound the directional third
@@ -44,15 +44,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._bounds import _dir_bounds, _eig_frame
-from ._points import grad_hess, solve2
+from .bounds import dir_bounds, eig_frame
+from .points import grad_hess, solve2
 
 __all__: list[str] = []
 
-_MARGIN = 0.98  # required: s + eps <= _MARGIN * 2 (1 - L eps) / L
+MARGIN = 0.98  # required: s + eps <= MARGIN * 2 (1 - L eps) / L
 
 
-def root_cells(nf, q, g, H, h: float, slack: float):
+def root_cells(ps, q, g, H, h: float, slack: float):
     """Kantorovich one-root test on the cells ``q +- h``.
 
     ``g`` and ``H`` are psi's gradient and Hessian at the centres; ``slack``
@@ -66,22 +66,22 @@ def root_cells(nf, q, g, H, h: float, slack: float):
     """
     step, _ = solve2(H, g)
     x = q - step
-    gx, Hx, _, _ = grad_hess(nf, x)
+    gx, Hx, _, _ = grad_hess(ps, x)
     step, _ = solve2(Hx, gx)
     x = x - step
-    gx, Hx, _, tabs = grad_hess(nf, x)
-    e, lam_e, lam_f = _eig_frame(Hx)
+    gx, Hx, _, tabs = grad_hess(ps, x)
+    e, lam_e, lam_f = eig_frame(Hx)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         ge = e[:, 0] * gx[:, 0] + e[:, 1] * gx[:, 1]
         gf = e[:, 0] * gx[:, 1] - e[:, 1] * gx[:, 0]
         lam_min = np.minimum(np.abs(lam_e), np.abs(lam_f))
         eta = np.hypot(ge / lam_e, gf / lam_f) + slack * tabs / lam_min
         s = np.hypot(np.abs(x[:, 0] - q[:, 0]) + h, np.abs(x[:, 1] - q[:, 1]) + h)
-        valid, _, Ke, Kf = _dir_bounds(nf, x, s, e, full=False, ball=True)
+        valid, _, Ke, Kf = dir_bounds(ps, x, s, e, full=False, ball=True)
         L = np.hypot(Ke / lam_e, Kf / lam_f)
         eps = 2.0 * eta
         ok = valid & (lam_min > 0) & (L * eta <= 0.25) & (eps <= s)
-        ok &= s + eps <= _MARGIN * 2.0 * (1.0 - L * eps) / L
+        ok &= s + eps <= MARGIN * 2.0 * (1.0 - L * eps) / L
     ii = np.flatnonzero(ok)
     A = np.empty((len(ii), 2, 2))
     if len(ii):

@@ -1,8 +1,8 @@
-"""Cell geometry and bounds of the certificate (see :mod:`navfn._certify`).
+"""Cell geometry and bounds of the certificate (see :mod:`navfn._certify.subdivision`).
 
 Square cells ``X +- h`` in coordinates centred on ``c0``: box distances,
 closed-form bounds of psi's derivatives over a cell, the analytic tests that
-resolve a cell pointwise (:func:`_geometry`), and the distance bound of the
+resolve a cell pointwise (:func:`cell_tests`), and the distance bound of the
 exclusion test.  Per-obstacle arrays are obstacle-major, shape (M, n).
 """
 
@@ -12,26 +12,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._bounds import (  # noqa: F401  (_bounds, _box_dmax/_dmin: used via this module)
-    _SAFETY,
-    _angles,
-    _bounds,
-    _box_dist,
-    _box_dist2,
-    _box_dmax,
-    _box_dmin,
-    _third_bound,
-    _third_bound_obstacle,
+from .bounds import (
+    SAFETY,
+    angles,
+    box_dist,
+    box_dist2,
+    third_bound,
+    third_bound_obstacle,
 )
-from ._points import grad_hess
+from .points import grad_hess
 
 __all__: list[str] = []
 
-_HYBRID_REACH = 8.0  # hybrid tests on cells within this many h of a boundary
+HYBRID_REACH = 8.0  # hybrid tests on cells within this many h of a boundary
 
 
 @dataclass
-class _Geo:
+class CellTests:
     """Per-cell bounds, with the centre derivatives of the open cells.
 
     ``open_`` lists the cells that are valid (psi smooth on the closed cell)
@@ -49,18 +46,18 @@ class _Geo:
     K: np.ndarray
 
 
-def _open_cells(nf, X, h, valid, inside, gmin, d0max) -> _Geo:
-    """_Geo for a world without obstacles (open cells via grad_hess)."""
+def open_cells(ps, X, h, valid, inside, gmin, d0max) -> CellTests:
+    """CellTests for a world without obstacles (open cells via grad_hess)."""
     ii = np.flatnonzero(valid & ~inside)
-    g, H, _, tabs = grad_hess(nf, X.take(ii, axis=0))
-    R0 = nf.R0
+    g, H, _, tabs = grad_hess(ps, X.take(ii, axis=0))
+    R0 = ps.R0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         b0up = (R0 - d0max[ii]) * (R0 + d0max[ii])
-        K = _SAFETY * (4.0 * nf.k / gmin[ii] ** 3 + _third_bound(d0max[ii], b0up))
-    return _Geo(valid=valid, inside=inside, open_=ii, g=g, H=H, tabs=tabs, K=K)
+        K = SAFETY * (4.0 * ps.k / gmin[ii] ** 3 + third_bound(d0max[ii], b0up))
+    return CellTests(valid=valid, inside=inside, open_=ii, g=g, H=H, tabs=tabs, K=K)
 
 
-def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
+def cell_tests(ps, X: np.ndarray, h: float) -> CellTests:
     """Bounds over the square cells ``X +- h`` (centred coordinates).
 
     A cell is ``inside`` (resolved analytically) when it has no free point,
@@ -81,9 +78,9 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
     work).  The open cells' centre gradients and Hessians reuse the
     per-obstacle terms the last test computed at the centres.
     """
-    k, R0 = nf.k, nf.R0
-    gmin, gmax = _box_dist(X[:, 0] - nf._gc[0], X[:, 1] - nf._gc[1], h)
-    d0min, d0max = _box_dist(X[:, 0], X[:, 1], h)
+    k, R0 = ps.k, ps.R0
+    gmin, gmax = box_dist(X[:, 0] - ps.gc[0], X[:, 1] - ps.gc[1], h)
+    d0min, d0max = box_dist(X[:, 0], X[:, 1], h)
     valid = (gmin > 0) & (d0max < R0)
     inside = d0min >= R0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -93,20 +90,20 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
         b0up = (R0 - d0max) * (R0 + d0max)
         lo_0 = np.where(d0min < R0, 2.0 * d0min / b0lo, np.inf)
         up_0 = np.where(d0max < R0, 2.0 * d0max / b0up, np.inf)
-        if len(nf.radii) == 0:
-            best = np.fmax(lo_g - _SAFETY * up_0, lo_0 - _SAFETY * up_g)
-            p0 = d0min - np.hypot(*nf._gc)
+        if len(ps.radii) == 0:
+            best = np.fmax(lo_g - SAFETY * up_0, lo_0 - SAFETY * up_g)
+            p0 = d0min - np.hypot(*ps.gc)
             gden0 = np.where(p0 > 0, gmax * gmax, gmin * gmin)
             best = np.fmax(best, lo_0 + 2.0 * k * p0 / gden0)
             inside |= best > 0
-            return _open_cells(nf, X, h, valid, inside, gmin, d0max)
+            return open_cells(ps, X, h, valid, inside, gmin, d0max)
         # per-obstacle arrays are (M, n): reductions over the short obstacle
         # axis are then fast row operations
-        r = nf.radii[:, None]
-        r2 = nf._r2[:, None]
-        dx = X[None, :, 0] - nf._cc[:, 0, None]
-        dy = X[None, :, 1] - nf._cc[:, 1, None]
-        dmin, dmin2, dmax2 = _box_dist2(dx, dy, h)
+        r = ps.radii[:, None]
+        r2 = ps.r2[:, None]
+        dx = X[None, :, 0] - ps.cc[:, 0, None]
+        dy = X[None, :, 1] - ps.cc[:, 1, None]
+        dmin, dmin2, dmax2 = box_dist2(dx, dy, h)
         inside |= np.any(dmax2 <= r2, axis=0)
         hit = dmin <= r
         anyhit = hit.any(axis=0)
@@ -115,7 +112,7 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
         # half the upper bounds 2 dmin / bjlo; junk if hit
         sum_up_j = np.where(anyhit, np.inf, 2.0 * (dmin / bjlo).sum(axis=0))
         best = np.fmax(
-            lo_g - _SAFETY * (up_0 + sum_up_j), lo_0 - _SAFETY * (up_g + sum_up_j)
+            lo_g - SAFETY * (up_0 + sum_up_j), lo_0 - SAFETY * (up_g + sum_up_j)
         )
         inside |= best > 0
         # near term analytic, far terms linearised, on the cells still open
@@ -124,12 +121,12 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
         dmin, hit = dmin.take(s, axis=1), hit.take(s, axis=1)
         bjlo = bjlo.take(s, axis=1)
         ej = dmin - r
-        j, cl = _argmin0(ej)
-        terms = _terms(nf, X.take(s, axis=0), dx, dy, hit)
+        j, cl = argmin0(ej)
+        terms = centre_terms(ps, X.take(s, axis=0), dx, dy, hit)
         # the hybrid tests resolve boundary layers; farther out the Taylor
         # tests do as well (skipping a test is sound: the cell is split)
         np.minimum(cl, R0 - d0max[s], out=cl)
-        near = np.flatnonzero(cl <= _HYBRID_REACH * h)
+        near = np.flatnonzero(cl <= HYBRID_REACH * h)
         ok = np.zeros(len(s), dtype=bool)
         sel = None if 2 * len(near) > len(s) else near  # None: all (no copies)
         if sel is None or len(sel):
@@ -138,8 +135,8 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
                 return a if sel is None else a.take(sel, axis=-1)
 
             tx, ty, _, t0x, t0y, d0q, _ = terms
-            res = _hybrid(
-                nf,
+            res = hybrid(
+                ps,
                 X.take(s if sel is None else s[sel], axis=0),
                 h,
                 col(j),
@@ -159,18 +156,18 @@ def _geometry(nf, X: np.ndarray, h: float) -> _Geo:
         inside[s[ok]] = True
         o = np.flatnonzero(~ok & valid[s])  # open cells, as rows of s
         ii = s[o]
-        K = _SAFETY * (
+        K = SAFETY * (
             4.0 * k / gmin[ii] ** 3
-            + _third_bound(d0max[ii], b0up[ii])
-            + _third_bound_obstacle(dmin.take(o, axis=1), bjlo.take(o, axis=1)).sum(
+            + third_bound(d0max[ii], b0up[ii])
+            + third_bound_obstacle(dmin.take(o, axis=1), bjlo.take(o, axis=1)).sum(
                 axis=0
             )
         )
-    g, H, tabs = _centre_derivs(nf, X.take(ii, axis=0), o, terms)
-    return _Geo(valid=valid, inside=inside, open_=ii, g=g, H=H, tabs=tabs, K=K)
+    g, H, tabs = centre_derivs(ps, X.take(ii, axis=0), o, terms)
+    return CellTests(valid=valid, inside=inside, open_=ii, g=g, H=H, tabs=tabs, K=K)
 
 
-def _argmin0(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def argmin0(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(np.argmin(e, axis=0), e.min(axis=0))`` for finite ``e`` (M, n), faster.
 
     The first index of the column minimum, as argmin (ties included).
@@ -181,11 +178,11 @@ def _argmin0(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(e == emin, idx, m).min(axis=0), emin
 
 
-def _centre_derivs(nf, q, o, terms):
+def centre_derivs(ps, q, o, terms):
     """psi's gradient, Hessian and term scale at the open cells' centres.
 
     The same quantities as :func:`grad_hess`, assembled from the terms
-    ``_hybrid`` evaluated at the centres: ``T_i = -2 (q - c_i) / beta_i``
+    ``hybrid`` evaluated at the centres: ``T_i = -2 (q - c_i) / beta_i``
     (``tx, ty``), ``-2 / beta_i`` (``wq``) and the workspace's
     ``2 q / beta_0`` (``t0x, t0y``).  With ``w_i = 2 / beta_i``,
     ``grad psi = k grad log gamma + 2 q / beta_0 + sum T_i`` and
@@ -197,9 +194,9 @@ def _centre_derivs(nf, q, o, terms):
     tx, ty, wq, t0x, t0y, d0q, b0q = terms
     tx, ty, wq = tx[:, o], ty[:, o], wq[:, o]
     t0x, t0y, d0q, b0q = t0x[o], t0y[o], d0q[o], b0q[o]
-    k = nf.k
+    k = ps.k
     n = len(q)
-    d = q - nf._gc
+    d = q - ps.gc
     gam = d[:, 0] ** 2 + d[:, 1] ** 2
     with np.errstate(divide="ignore", invalid="ignore"):
         w0 = 2.0 / b0q
@@ -221,19 +218,19 @@ def _centre_derivs(nf, q, o, terms):
     return g, h, tabs
 
 
-def _terms(nf, X, dx, dy, hit):
-    """The gradient terms at the cell centres (for :func:`_centre_derivs`).
+def centre_terms(ps, X, dx, dy, hit):
+    """The gradient terms at the cell centres (for :func:`centre_derivs`).
 
     ``T_i = -2 (q - c_i) / beta_i`` (``tx, ty``, (M, n)), ``-2 / beta_i``
     (``wq``; both 0 for obstacles meeting the cell) and the workspace's
     ``2 q / beta_0`` (``t0x, t0y``) with ``|q|`` and ``beta_0`` (``d0q,
     b0q``).
     """
-    R0 = nf.R0
+    R0 = ps.R0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         bq = dx * dx  # in place below: fewer (M, n) temporaries
         bq += dy * dy
-        bq -= nf._r2[:, None]
+        bq -= ps.r2[:, None]
         wq = np.divide(-2.0, bq, out=bq)
         if hit.any():
             wq[hit] = 0.0  # obstacles hitting the cell: 0
@@ -244,8 +241,8 @@ def _terms(nf, X, dx, dy, hit):
     return tx, ty, wq, t0x, t0y, d0q, b0q
 
 
-def _hybrid(
-    nf,
+def hybrid(
+    ps,
     X,
     h,
     j,
@@ -261,7 +258,7 @@ def _hybrid(
     lo_0,
     terms,
 ):
-    """Near-term analytic, far-term linearised exclusion (see _geometry).
+    """Near-term analytic, far-term linearised exclusion (see cell_tests).
 
     With the nearest obstacle ``j`` (or the workspace boundary) as the *near*
     term, the sum ``F`` of the other boundary terms is replaced by its value
@@ -270,8 +267,8 @@ def _hybrid(
     the near centre are then bounded using ``v``'s actual direction rather
     than the far terms' magnitudes.
     """
-    k, R0 = nf.k, nf.R0
-    r2 = nf._r2[:, None]
+    k, R0 = ps.k, ps.R0
+    r2 = ps.r2[:, None]
     n = len(X)
     # flat indices of obstacle j's row entries: gathers from the contiguous
     # (M, n) arrays as 1-D takes (cheaper than 2-D fancy indexing)
@@ -300,7 +297,7 @@ def _hybrid(
         # --- near term: obstacle j
         vx = sx - tx.ravel().take(jf) + t0x
         vy = sy - ty.ravel().take(jf) + t0y
-        eF = _SAFETY * (sl - lh.ravel().take(jf) + lh0) * rho
+        eF = SAFETY * (sl - lh.ravel().take(jf) + lh0) * rho
         eF = np.where(far_hit | np.isnan(eF), np.inf, eF)
         ux, uy = dx.ravel().take(jf), dy.ravel().take(jf)
         un = np.sqrt(ux * ux + uy * uy)
@@ -309,9 +306,9 @@ def _hybrid(
         dl = np.where(far, np.arcsin(sd), np.pi)  # angular spread
         hx, hy = ux / un, uy / un  # u-hat at the centre; e-hat = (-hy, hx)
         vn = np.sqrt(vx * vx + vy * vy)
-        gv = nf._vg.take(j, axis=0)
-        gvn = nf._vgn[j]
-        smin, cmax = _angles(ux, uy, gv[:, 0], gv[:, 1], gvn, un, sd, far)
+        gv = ps.vg.take(j, axis=0)
+        gvn = ps.vgn[j]
+        smin, cmax = angles(ux, uy, gv[:, 0], gv[:, 1], gvn, un, sd, far)
         tang = (
             2.0 * k * gvn * smin / (gmax * gmax) - np.abs(-vx * hy + vy * hx) - vn * dl
         )
@@ -320,26 +317,26 @@ def _hybrid(
         ax, ay = np.abs(ux) + h, np.abs(uy) + h
         dmax2j = ax * ax + ay * ay
         dmaxj = np.sqrt(dmax2j)
-        lo_jj = 2.0 * dmaxj / (dmax2j - nf._r2[j])
+        lo_jj = 2.0 * dmaxj / (dmax2j - ps.r2[j])
         pmax = dmaxj + gvn * cmax
         gden = np.where(pmax > 0, gmin * gmin, gmax * gmax)
         rad = lo_jj - 2.0 * k * pmax / gden - (vx * hx + vy * hy) - vn * dl
-        ok |= (tang - _SAFETY * eF) > 0
-        ok |= (rad - _SAFETY * eF) > 0
+        ok |= (tang - SAFETY * eF) > 0
+        ok |= (rad - SAFETY * eF) > 0
         # --- near term: the workspace boundary (outward radial, tangential)
         vx, vy = sx, sy
-        eF = np.where((nhit > 0) | np.isnan(sl), np.inf, _SAFETY * sl * rho)
+        eF = np.where((nhit > 0) | np.isnan(sl), np.inf, SAFETY * sl * rho)
         sd0 = np.minimum(rho / d0q, 1.0)
         far0 = d0q > rho
         dl0 = np.where(far0, np.arcsin(sd0), np.pi)
         hx, hy = X[:, 0] / d0q, X[:, 1] / d0q
         vn = np.sqrt(vx * vx + vy * vy)
-        gc = nf._gc
+        gc = ps.gc
         gn = float(np.hypot(*gc))
         if gn > 0:
             # (q - q_f).q/|q| = |q| - q_f.q/|q| >= d0min - |q_f| cmax, cmax the
             # largest cosine between q and q_f over the cell
-            s0, c0 = _angles(X[:, 0], X[:, 1], gc[0], gc[1], gn, d0q, sd0, far0)
+            s0, c0 = angles(X[:, 0], X[:, 1], gc[0], gc[1], gn, d0q, sd0, far0)
             p0 = d0min - gn * c0
         else:
             p0 = d0min
@@ -356,7 +353,7 @@ def _hybrid(
     return ok
 
 
-def _parallelogram_dist(g: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def parallelogram_dist(g: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Lower bound on the distance from 0 to ``{g + s a + t b : |s|, |t| <= 1}``.
 
     For a unit vector ``u`` the parallelogram's points satisfy
