@@ -231,3 +231,15 @@ def test_confirmed_counterexample_exits_4(monkeypatch):
     assert out["counterexample"] is True and len(out["simulation"]["runs"]) == 2
     text = run("check", EXAMPLES / "fig7.json", "--simulate")
     assert text.exit_code == 4 and "COUNTEREXAMPLE" in text.stdout
+
+
+def test_k_intervals_option(tmp_path):
+    p = tmp_path / "one.json"
+    doc = _doc(links=[], robots=[{"start": [-6, 0], "goal": [-6, -2]}])
+    p.write_text(json.dumps(doc), encoding="utf-8")
+    r = run("check", p, "--json", "--k-intervals")
+    assert r.exit_code == 0, r.output
+    (robot,) = json.loads(r.stdout)["robots"]
+    assert robot["k_in_valid_interval"] is True and robot["k_intervals"]
+    plain = json.loads(run("check", p, "--json").stdout)["robots"][0]
+    assert "k_intervals" not in plain
