@@ -188,6 +188,20 @@ def shorten_step(
     links = np.asarray(links, dtype=int).reshape(-1, 2)
     d = proposal - p0
     scale = np.ones(n)
+    if (
+        use_filter
+        and robot_clear0 is not None
+        and dist0 is not None
+        and clear0 is not None
+    ):
+        # fast path: the cheap bounds clear every robot path and every link
+        step = np.hypot(d[:, 0], d[:, 1])
+        if np.all(robot_clear0 > step * (1 + 1e-12)) and not np.any(
+            _filter(p0, proposal, links, rho_max, dist0, clear0)
+        ):
+            nan_l, nan_n = np.full(len(links), np.nan), np.full(n, np.nan)
+            empty = StepCheck(nan_l, nan_n, np.full(n, -2), np.zeros(len(links), bool))
+            return proposal.copy(), scale, empty
     halvings = np.zeros(n, dtype=int)
     first = certify_step(
         world,
