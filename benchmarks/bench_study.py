@@ -85,7 +85,9 @@ def bookkeeping(n: int) -> dict:
         "null_trials": r.written,
         "pool_startup_seconds": startup,
         "rows_per_s": n / wall,
-        "per_row_overhead_ms": 1000 * (wall - startup - inside) / n,
+        # one worker, one trial in flight: the rest of the wall time is the
+        # coordinator's per-row work (pipe round trip, SQLite transaction)
+        "per_row_overhead_ms": 1000 * (wall - inside) / n,
     }
 
 
@@ -103,6 +105,14 @@ def scaling(n: int, dask: bool) -> dict:
             out[f"local_{w}_seconds"] = time.perf_counter() - t
             out[f"local_{w}_cpu_seconds"] = _cpu(Path(d) / f"w{w}.db")
         out["speedup_2_workers"] = out["local_1_seconds"] / out["local_2_seconds"]
+        # the pool alone: equal CPU-bound synthetic trials (0.25 CPU s each)
+        spin = {"spin": 0.25}
+        for w in (1, 2):
+            t = time.perf_counter()
+            run_study(Path(d) / f"s{w}.db", "tiny", 40, 1, workers=w, trial=null_trial,
+                      options=spin)  # fmt: skip
+            out[f"spin_{w}_seconds"] = time.perf_counter() - t
+        out["spin_speedup_2_workers"] = out["spin_1_seconds"] / out["spin_2_seconds"]
         if dask:
             from distributed import LocalCluster
 
@@ -124,6 +134,13 @@ def scaling(n: int, dask: bool) -> dict:
                 )
                 out["dask_2_seconds"] = time.perf_counter() - t
                 out["dask_2_cpu_seconds"] = _cpu(Path(d) / "dask.db")
+                t = time.perf_counter()
+                run_study(Path(d) / "dspin.db", "tiny", 40, 1, trial=null_trial,
+                          options=spin, scheduler=cluster.scheduler_address)  # fmt: skip
+                out["dask_spin_2_seconds"] = time.perf_counter() - t
+            out["dask_spin_vs_local_2"] = (
+                out["dask_spin_2_seconds"] / out["spin_2_seconds"]
+            )
             out["dask_vs_local_2"] = out["dask_2_seconds"] / out["local_2_seconds"]
     out["trials"] = n
     return out
@@ -164,7 +181,7 @@ def main() -> None:
     res["bookkeeping"] = b
     print(
         f"bookkeeping: {b['rows_per_s']:.0f} null rows/s, {b['per_row_overhead_ms']:.2f} ms/row "
-        f"outside the trial, pool start-up {b['pool_startup_seconds']:.2f} s",
+        f"outside the trial, first pool start-up (fork server) {b['pool_startup_seconds']:.2f} s",
         flush=True,
     )
     if not a.no_scaling:
@@ -186,6 +203,15 @@ def main() -> None:
                 f"; Dask LocalCluster 2x1 {s['dask_2_seconds']:.1f} s "
                 f"({s['dask_vs_local_2']:.2f}x the local pool; trial CPU "
                 f"{s['dask_2_cpu_seconds']:.1f} s)"
+            )
+        line += (
+            f"\nsynthetic (40 trials x 0.25 CPU s): 1 worker {s['spin_1_seconds']:.1f} s, "
+            f"2 workers {s['spin_2_seconds']:.1f} s, speed-up {s['spin_speedup_2_workers']:.2f}x"
+        )
+        if dask:
+            line += (
+                f"; Dask LocalCluster 2x1 {s['dask_spin_2_seconds']:.1f} s "
+                f"({s['dask_spin_vs_local_2']:.2f}x the local pool)"
             )
         print(line)
     res["load_average_end"] = os.getloadavg()

@@ -25,7 +25,8 @@ __all__ = ["conjecture_trial", "null_trial", "link_failures"]
 def null_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     """A trial that analyses nothing (tests, overhead benchmark).
 
-    ``options`` keys: ``sleep`` (seconds), and ``fail_robots``,
+    ``options`` keys: ``sleep`` (seconds), ``spin`` (CPU seconds of busy
+    work), and ``fail_robots``,
     ``crash_robots``, ``hang_robots``, ``planted_robots``: for scenarios with
     that many robots, raise ``ValueError``, kill the process
     (``os._exit(3)``), sleep for an hour, or report a (fake) covered and
@@ -42,6 +43,10 @@ def null_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     n = scenario.n_robots
     if options.get("sleep"):
         time.sleep(float(options["sleep"]))
+    if options.get("spin"):  # busy CPU work (benchmarks of the pool)
+        end = time.process_time() + float(options["spin"])
+        while time.process_time() < end:
+            pass
     if options.get("fail_robots") == n:
         raise ValueError(f"planted failure ({n} robots)")
     if options.get("crash_robots") == n:
