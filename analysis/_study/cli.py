@@ -97,7 +97,7 @@ def run_cmd(
       swarmlink study run --family paper-small --n 1000 --seed 1 --db ps.db
       swarmlink study run --family tiny --n 200 --db t.db --scheduler tcp://10.0.0.5:8786
     """
-    from .execute import run_study
+    from .execute import SchedulerUnavailable, run_study
 
     if workers is not None and scheduler is not None:
         raise BadInput("--workers: not with --scheduler")
@@ -116,7 +116,7 @@ def run_cmd(
             trial_timeout=trial_timeout,
             progress=progress,
         )
-    except StudyMismatch as exc:
+    except (StudyMismatch, SchedulerUnavailable) as exc:
         raise BadInput(str(exc)) from None
     state = "interrupted" if r.interrupted else "done"
     click.echo(

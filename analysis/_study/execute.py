@@ -34,6 +34,8 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import wait
 from typing import Any
 
+from topo import SwarmlinkError
+
 from .._validate import one_line
 from ..families import Family, get_family, sample_scenario, scenario_hash
 from .storage import StudyConfig, StudyDB
@@ -41,6 +43,7 @@ from .storage import StudyConfig, StudyDB
 __all__ = [
     "TrialSpec",
     "TrialTimeout",
+    "SchedulerUnavailable",
     "run_one",
     "scenario_columns",
     "run_study",
@@ -64,6 +67,10 @@ HARD_GRACE = 5.0
 _HOST = socket.gethostname()
 
 TrialFunction = Callable[[Any, dict[str, Any]], dict[str, Any]]
+
+
+class SchedulerUnavailable(SwarmlinkError, ConnectionError):
+    """The Dask scheduler given with ``--scheduler`` cannot be reached."""
 
 
 class TrialTimeout(BaseException):
@@ -371,7 +378,12 @@ def _run_dask(spec, todo, address, emit, attempts) -> None:
         raise RuntimeError(
             "--scheduler needs dask.distributed: pip install 'swarmlink[dask]'"
         ) from None
-    client = Client(address, timeout=30)
+    try:
+        client = Client(address, timeout=10)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerUnavailable(
+            f"--scheduler: cannot connect to {address}: {exc}"
+        ) from None
     try:
         nthreads = max(1, sum(client.nthreads().values()))
         window = nthreads if spec.timeout is not None else 2 * nthreads
