@@ -269,6 +269,6 @@ def test_ctrl_c_stops_cleanly_and_keeps_rows(tmp_path):
         assert len(store.finished()) == int(written)
         assert all(r["status"] == "ok" for r in store.trials())
     r = run_study(
-        db, "tiny", 40, 5, workers=2, trial=null_trial, options={"sleep": 0.2}
+        db, "tiny", 24, 5, workers=2, trial=null_trial, options={"sleep": 0.1}
     )
-    assert r.skipped == int(written) and r.total == 40
+    assert r.skipped == int(written) and r.total == 24
