@@ -41,17 +41,21 @@ _VERDICT_COLOURS = {
 
 def _trial_group(rows: list[dict[str, Any]]) -> dict[str, Any]:
     n = len(rows)
-    success = sum(r["outcome"] == "success" for r in rows)
+    success = sum(r["outcome"] == "success" and not r["candidate"] for r in rows)
     cand = [r for r in rows if r["candidate"]]
     conf = [r for r in cand if r["confirmed"]]
+    # a run that reaches every goal but logs an infeasible direction on a
+    # covered link fails the conjecture's "a feasible direction always exists"
+    kinds = Counter(
+        "infeasible_direction" if r["outcome"] == "success" else r["outcome"]
+        for r in conf
+    )
     return {
         "trials": n,
         "successes": success,
         "failures": n - success,
         "confirmed": len(conf),
-        "confirmed_by_outcome": dict(
-            sorted(Counter(r["outcome"] for r in conf).items())
-        ),
+        "confirmed_by_outcome": dict(sorted(kinds.items())),
         "artefacts": len(cand) - len(conf),
         "failure_rate": rate_summary(len(conf), n),
     }
