@@ -2,7 +2,9 @@
 
 Run ``python benchmarks/check_navfn_behaviour.py record before.json`` on the
 code before a change and ``python benchmarks/check_navfn_behaviour.py
-compare before.json`` after it.  On a fixed set of seeded random sphere worlds
+compare before.json`` after it (``.json.gz`` files are read and written
+compressed).  ``benchmarks/data/navfn_behaviour_reference.json.gz`` is the
+record of the code before the issue-8 refactor (commit 027d0b3).  On a fixed set of seeded random sphere worlds
 (default 200; ``--worlds N``) it records, per world:
 
 * the critical points of ``find_critical_points`` (positions, kinds,
@@ -23,6 +25,7 @@ tracer's tolerance).  It prints every violation and exits 1 if there is one.
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import sys
 import time
@@ -173,6 +176,18 @@ def compare(before: list[dict], after: list[dict]) -> list[str]:
     return bad
 
 
+def _read(path: Path) -> list[dict]:
+    raw = path.read_bytes()
+    if path.suffix == ".gz":
+        raw = gzip.decompress(raw)
+    return json.loads(raw)
+
+
+def _write(path: Path, data: list[dict]) -> None:
+    raw = json.dumps(data).encode()
+    path.write_bytes(gzip.compress(raw) if path.suffix == ".gz" else raw)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("mode", choices=["record", "compare"])
@@ -183,13 +198,13 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     if args.mode == "record":
         data = record(args.worlds)
-        args.file.write_text(json.dumps(data))
+        _write(args.file, data)
         print(f"recorded {len(data)} worlds in {time.perf_counter() - t0:.0f} s")
         return 0
-    before = json.loads(args.file.read_text())[: args.worlds]
+    before = _read(args.file)[: args.worlds]
     after = record(len(before))
     if args.out:
-        args.out.write_text(json.dumps(after))
+        _write(args.out, after)
     bad = compare(before, after)
     for line in bad:
         print(line)

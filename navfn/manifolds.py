@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from . import _kernels as _k
+from ._tracer import function_arrays, results, trace
 from .critical import critical_points
-from .flow import _function_arrays, _results, _trace
 
 __all__ = [
     "SeparatrixCrossing",
@@ -127,7 +127,7 @@ def _trace_saddles(geo, pos, goals, ks, tol, offset, refine, trusted):
     starts = np.concatenate([q + off[:, None] * v, q - off[:, None] * v])
     g2 = np.concatenate([goals, goals])
     k2 = np.concatenate([ks, ks])
-    paths, codes = _trace(
+    paths, codes = trace(
         geo,
         starts + geo.c0,
         g2 + geo.c0,
@@ -138,7 +138,7 @@ def _trace_saddles(geo, pos, goals, ks, tol, offset, refine, trusted):
         check_start=False,
     )
     sad = q + geo.c0
-    res = _results([np.vstack([sad[i % n], p]) for i, p in enumerate(paths)], codes)
+    res = results([np.vstack([sad[i % n], p]) for i, p in enumerate(paths)], codes)
     return [(res[i], res[n + i]) for i in range(n)]
 
 
@@ -198,7 +198,7 @@ def stable_manifold(
     ([10.0, 0.0], [4.0, 0.0])
     """
     p = _position(saddle)[None, :]
-    world, goals, ks = _function_arrays(nf, 1)
+    world, goals, ks = function_arrays(nf, 1)
     trusted = np.array([getattr(saddle, "kind", None) == "saddle"])
     geo = _k.geometry(world)
     g = goals - geo.c0
@@ -270,7 +270,7 @@ def trace_separatrices(
         if not owner:
             continue
         pos = np.array([_position(s) for i in grp for s in saddles[i]])
-        world, goals, ks = _function_arrays([nfs[i] for i in owner], len(owner))
+        world, goals, ks = function_arrays([nfs[i] for i in owner], len(owner))
         geo = _k.geometry(world)
         trusted = np.array(
             [getattr(s, "kind", None) == "saddle" for i in grp for s in saddles[i]]

@@ -25,6 +25,7 @@ __all__ = [
     "worlds_and_points",
     "worlds_with_goals",
     "paths",
+    "separated_worlds_with_goal",
 ]
 
 _unit = st.floats(0.0, 1.0, allow_nan=False)
@@ -111,3 +112,31 @@ def paths(draw, world: SphereWorld, min_points: int = 2, max_points: int = 6):
     """A polyline (N, 2) of free points of ``world``."""
     n = draw(st.integers(min_points, max_points))
     return draw(free_points(world, n))
+
+
+@st.composite
+def separated_worlds_with_goal(
+    draw, max_obstacles: int = 3, R0: float = 10.0, sep: float = 1.2
+) -> tuple[SphereWorld, np.ndarray]:
+    """``(world, goal)`` with 1..``max_obstacles`` well separated disks.
+
+    Disks of radius 0.6-1.5 in ``Disk([0, 0], R0)``, ``sep`` apart from
+    each other, the rim and the goal (which lies within 7 of the centre).
+    """
+    rho = 7.0 * np.sqrt(draw(_unit))
+    th = 2 * np.pi * draw(_unit)
+    goal = rho * np.array([np.cos(th), np.sin(th)])
+    m = draw(st.integers(1, max_obstacles))
+    disks: list[Disk] = []
+    for _ in range(30 * m):
+        if len(disks) == m:
+            break
+        c = np.array([15.0 * draw(_unit) - 7.5, 15.0 * draw(_unit) - 7.5])
+        r = 0.6 + 0.9 * draw(_unit)
+        if np.hypot(*c) + r > R0 - sep or np.hypot(*(c - goal)) < r + sep:
+            continue
+        if any(np.hypot(*(c - d.center)) < r + d.radius + sep for d in disks):
+            continue
+        disks.append(Disk(c, r))
+    assume(disks)
+    return SphereWorld(Disk([0, 0], R0), disks), goal

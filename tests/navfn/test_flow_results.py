@@ -71,11 +71,11 @@ def test_spurious_minimum_is_reported():
 def test_budget_and_failed_are_distinct_from_the_goal():
     nf = NavigationFunction(W, [-5, -3], k=4)
     from navfn._kernels import geometry
-    from navfn.flow import _trace
+    from navfn._tracer import trace
 
     geo = geometry(nf.world)
     start, goal, k = np.array([[6.0, 0.5]]), nf.goal[None], np.array([nf.k])
-    _, code = _trace(geo, start, goal, k, False, 1e-8, t_max=1.0)
+    _, code = trace(geo, start, goal, k, False, 1e-8, t_max=1.0)
     assert FlowStatus.from_code(code[0]) is FlowStatus.BUDGET
 
 

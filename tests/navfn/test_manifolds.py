@@ -24,6 +24,8 @@ from navfn import (
 )
 from topo import Disk, PathError, SphereWorld
 
+from ..strategies import separated_worlds_with_goal
+
 R0 = 10.0
 
 
@@ -95,7 +97,7 @@ def normalised(nf, sign):
     return f
 
 
-seeds = st.integers(0, 10**6)
+worlds_goals = separated_worlds_with_goal()
 ks = st.sampled_from([6.0, 12.0, 30.0])
 
 
@@ -116,9 +118,9 @@ def test_axis_world_branches_lie_on_the_axis(axis_nf):
 
 
 @settings(max_examples=8)
-@given(seeds, ks)
-def test_branches_start_at_saddle_end_on_boundary_psi_increasing(seed, k):
-    w, goal = random_world(seed)
+@given(worlds_goals, ks)
+def test_branches_start_at_saddle_end_on_boundary_psi_increasing(wg, k):
+    w, goal = wg
     nf = NavigationFunction(w, goal, k)
     for s in oracle_saddles(nf):
         ev, vec = np.linalg.eigh(nf.psi_hessian(s))
@@ -136,9 +138,9 @@ def test_branches_start_at_saddle_end_on_boundary_psi_increasing(seed, k):
 
 
 @settings(max_examples=5)
-@given(seeds, ks)
-def test_error_control_halving_offset_and_tol(seed, k):
-    w, goal = random_world(seed)
+@given(worlds_goals, ks)
+def test_error_control_halving_offset_and_tol(wg, k):
+    w, goal = wg
     nf = NavigationFunction(w, goal, k)
     tol = 1e-8
     for s in oracle_saddles(nf):
@@ -170,9 +172,9 @@ def test_branch_points_descend_to_the_saddle(seed):
 
 
 @settings(max_examples=6)
-@given(seeds, ks)
-def test_either_side_of_a_branch_descends_around_opposite_sides(seed, k):
-    w, goal = random_world(seed)
+@given(worlds_goals, ks)
+def test_either_side_of_a_branch_descends_around_opposite_sides(wg, k):
+    w, goal = wg
     nf = NavigationFunction(w, goal, k)
     seps = separatrices(nf)
     assert len(seps) == w.n_obstacles
@@ -196,9 +198,9 @@ def test_either_side_of_a_branch_descends_around_opposite_sides(seed, k):
 
 # ------------------------------------------------------------- separatrices
 @settings(max_examples=6)
-@given(seeds, ks)
-def test_separatrices_find_the_oracle_saddles_and_batch_matches(seed, k):
-    w, goal = random_world(seed)
+@given(worlds_goals, ks)
+def test_separatrices_find_the_oracle_saddles_and_batch_matches(wg, k):
+    w, goal = wg
     nf = NavigationFunction(w, goal, k)
     seps = separatrices(nf)
     got = np.array([s.position for s, _, _ in seps]).reshape(-1, 2)
@@ -238,9 +240,9 @@ def test_separatrices_many_matches_one_by_one():
 
 # --------------------------------------------------------------- crossings
 @settings(max_examples=12)
-@given(seeds, st.integers(0, 2**31))
-def test_crosses_separatrix_matches_shapely(seed, sseed):
-    w, goal = random_world(seed)
+@given(worlds_goals, st.integers(0, 2**31))
+def test_crosses_separatrix_matches_shapely(wg, sseed):
+    w, goal = wg
     nf = NavigationFunction(w, goal, 10.0)
     seps = separatrices(nf)
     rng = np.random.default_rng(sseed)
@@ -271,10 +273,10 @@ def test_crosses_separatrix_matches_shapely(seed, sseed):
 
 
 @settings(max_examples=6)
-@given(seeds, st.integers(0, 2**31))
-def test_crossings_agree_with_descent_homotopy(seed, sseed):
+@given(worlds_goals, st.integers(0, 2**31))
+def test_crossings_agree_with_descent_homotopy(wg, sseed):
     """Between two samples: no crossing <=> the descent loop encloses nothing."""
-    w, goal = random_world(seed)
+    w, goal = wg
     nf = NavigationFunction(w, goal, 12.0)
     seps = separatrices(nf)
     rng = np.random.default_rng(sseed)
@@ -332,9 +334,9 @@ def test_degenerate_crossings(axis_nf):
 
 # ------------------------------------------------------------------ flows
 @settings(max_examples=10)
-@given(seeds, ks, st.integers(0, 2**31))
-def test_flow_paths_reach_the_goal_descending(seed, k, pseed):
-    w, goal = random_world(seed)
+@given(worlds_goals, ks, st.integers(0, 2**31))
+def test_flow_paths_reach_the_goal_descending(wg, k, pseed):
+    w, goal = wg
     nf = NavigationFunction(w, goal, k)
     pts = np.random.default_rng(pseed).uniform(-9.5, 9.5, (12, 2))
     pts = pts[w.clearance(pts) > 1e-3]
