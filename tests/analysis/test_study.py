@@ -2,20 +2,25 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sqlite3
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from analysis.cli import main
 from analysis.study import (
     BOOKKEEPING_COLUMNS,
+    StudyConfig,
     StudyDB,
     StudyMismatch,
     null_trial,
@@ -272,3 +277,37 @@ def test_ctrl_c_stops_cleanly_and_keeps_rows(tmp_path):
         db, "tiny", 24, 5, workers=2, trial=null_trial, options={"sleep": 0.1}
     )
     assert r.skipped == int(written) and r.total == 24
+
+
+_floats = st.floats(allow_nan=False, allow_infinity=False)
+_json = st.one_of(
+    st.lists(_floats, max_size=4),
+    st.dictionaries(st.text(max_size=5), st.integers(), max_size=3),
+)
+
+
+@settings(max_examples=30)
+@given(
+    row=st.fixed_dictionaries(
+        {},
+        optional={  # each column with the types the trial functions put there
+            "verdict": st.none() | st.text(max_size=20),
+            "min_range_margin": st.none() | _floats,
+            "event_counts": st.none() | _json,
+            "n_robots": st.none() | st.booleans() | st.integers(-(2**62), 2**62),
+        },
+    )
+)
+def test_rows_round_trip_through_sqlite(row):
+    with tempfile.TemporaryDirectory() as d:
+        with StudyDB(Path(d) / "s.db", StudyConfig("tiny", {}, 0)) as db:
+            db.write_trial({"trial": 0, "status": "ok", **row}, [])
+            (back,) = db.trials()
+    for k, v in row.items():
+        got = back[k]
+        if isinstance(v, list | dict):
+            assert json.loads(got) == v
+        elif isinstance(v, bool):
+            assert got == int(v)
+        else:
+            assert got == v
