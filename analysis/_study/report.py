@@ -69,7 +69,9 @@ def _link_group(links: list[dict[str, Any]]) -> dict[str, Any]:
         "links": n,
         "failed": failed,
         "confirmed": conf,
-        "artefacts": failed - conf,
+        # failed in the first run only: the dt/2 rerun succeeded, or there was
+        # no rerun (the trial was no candidate, e.g. an uncovered link failed)
+        "unconfirmed": failed - conf,
         "failure_rate": rate_summary(conf, n),
     }
 
@@ -211,7 +213,7 @@ def format_report(report: dict[str, Any]) -> str:
         for k, g in f["per_link"].items():
             out.append(
                 f"    {k}: {g['links']} links, {g['failed']} failed, "
-                f"{g['artefacts']} artefacts; {_rate_text(g['failure_rate'])}"
+                f"{g['unconfirmed']} unconfirmed; {_rate_text(g['failure_rate'])}"
             )
         out.append("  by flow_same_side (trials, covered + open):")
         for k, g in f["by_flow_same_side"].items():
