@@ -1,11 +1,19 @@
 """``swarmlink check --simulate``: run Algorithm 1 and look for a counterexample.
 
 Private helper of :mod:`analysis.report`.  The run uses margin mode with the
-scenario's method and coupling.  A ``covered`` problem whose run does not end
-in ``success``, or logs an ``infeasible_direction`` on a covered link, is a
-*candidate* counterexample; it is rerun at ``dt / 2`` (the simulator
-certifies each step exactly, so dt is the one discretisation parameter).  Only when the rerun fails too is it a confirmed
-counterexample; otherwise it is reported as a discretisation artefact.
+scenario's method and coupling.  A ``covered`` problem is a *candidate*
+counterexample when its run does not end in ``success``, or when a covered
+link has ``own_infeasible_counts > 0``: at some tick a robot of the link had
+no feasible direction for its goal together with *that link's own* range and
+line-of-sight constraints.  The conjecture is stated per link ("given any
+e_ij in G*, ... a feasible direction always exists"; Sect. V-C and Fig. 6
+reason about one pair), so a robot with several links whose goal is
+infeasible only with all of them together (*joint* infeasibility) does not
+contradict it: that is reported as ``joint_infeasible_links``, not as a
+counterexample.  A candidate is rerun at ``dt / 2`` (the simulator certifies
+each step exactly, so dt is the one discretisation parameter).  Only when the
+rerun fails too is it a confirmed counterexample; otherwise it is reported
+as a discretisation artefact.
 """
 
 from __future__ import annotations
@@ -22,23 +30,58 @@ def _covered_links(report) -> set[tuple[int, int]]:
     return {(lk["i"], lk["j"]) for lk in report.links if lk["covered"]}
 
 
-def _infeasible_on(result, covered: set[tuple[int, int]]) -> list[list[int]]:
-    """Covered links with an ``infeasible_direction`` event in ``result``."""
-    hit: set[tuple[int, int]] = set()
+def _norm(a, b) -> tuple[int, int]:
+    return (min(int(a), int(b)), max(int(a), int(b)))
+
+
+def _attributed(result) -> tuple[set[tuple[int, int]], set[tuple[int, int]]]:
+    """Links with an infeasible direction: (per-link rule, joint whole set).
+
+    From ``own_infeasible_counts`` and ``infeasible_counts`` when the result
+    has them, else from the ``infeasible_direction`` events (``own_links``;
+    ``links``; an event without ``own_links`` attributes nothing per link).
+    """
+    links = getattr(result, "links", None)
+    own_c = getattr(result, "own_infeasible_counts", None)
+    joint_c = getattr(result, "infeasible_counts", None)
+    if links is not None and own_c is not None and joint_c is not None:
+        own = {_norm(*lk) for lk, c in zip(links, own_c, strict=True) if c > 0}
+        joint = {_norm(*lk) for lk, c in zip(links, joint_c, strict=True) if c > 0}
+        return own, joint | own
+    own, joint = set(), set()
     for e in result.events:
         if e.kind != "infeasible_direction":
             continue
         detail = e.detail or {}
+        own |= {_norm(*x) for x in detail.get("own_links", [])}
+        joint |= {_norm(*x) for x in detail.get("links", [])}
         if e.link is not None:
-            cand = [tuple(e.link)]
-        elif "links" in detail:  # the robot's active links at that tick
-            cand = [tuple(x) for x in detail["links"]]
-        else:
-            cand = [lk for lk in covered if set(e.robots) & set(lk)]
-        for a, b in cand:
-            if (min(a, b), max(a, b)) in covered:
-                hit.add((min(a, b), max(a, b)))
-    return [list(lk) for lk in sorted(hit)]
+            joint.add(_norm(*e.link))
+    return own, joint | own
+
+
+def _infeasible_on(result, covered: set[tuple[int, int]]) -> list[list[int]]:
+    """Covered links with an infeasible direction by the per-link rule.
+
+    A link counts when, at some tick, a robot of it had no feasible
+    direction for its goal and the link's own constraints
+    (``own_infeasible_counts > 0``): the conjecture's first clause, read per
+    link, fails there.
+    """
+    cov = {_norm(*lk) for lk in covered}
+    return [list(lk) for lk in sorted(_attributed(result)[0] & cov)]
+
+
+def _joint_infeasible_on(result, covered: set[tuple[int, int]]) -> list[list[int]]:
+    """Covered links with joint-only infeasibility (not a counterexample).
+
+    A robot of the link had no feasible direction for its goal and *all* its
+    links' constraints together (``infeasible_counts > 0``), but never for
+    the goal and this link's own constraints alone.
+    """
+    cov = {_norm(*lk) for lk in covered}
+    own, joint = _attributed(result)
+    return [list(lk) for lk in sorted((joint - own) & cov)]
 
 
 def _json_safe(x: Any) -> Any:
@@ -58,8 +101,28 @@ def _failure(run: dict[str, Any]) -> str:
     parts = [] if run["outcome"] == "success" else [f"outcome {run['outcome']}"]
     if run["infeasible_on_covered"]:
         n = len(run["infeasible_on_covered"])
-        parts.append(f"infeasible_direction on {n} covered link{'s' * (n != 1)}")
+        parts.append(
+            f"no feasible direction for the goal and the link's own constraints "
+            f"on {n} covered link{'s' * (n != 1)}"
+        )
     return " and ".join(parts) or "none"
+
+
+def _fails(run: dict[str, Any]) -> bool:
+    """The candidate rule: not ``success``, or per-link infeasibility."""
+    return run["outcome"] != "success" or bool(run["infeasible_on_covered"])
+
+
+def _joint_note(run: dict[str, Any]) -> str:
+    n = len(run["joint_infeasible_links"])
+    if not n:
+        return ""
+    return (
+        f"; joint-only infeasibility on {n} covered link{'s' * (n != 1)} "
+        "(the goal with each link's own constraints was feasible, with all "
+        "the robot's links together it was not: not what the conjecture, "
+        "stated per link, claims)"
+    )
 
 
 def _run(simulate, s, label: str, covered, **kw) -> tuple[dict[str, Any], Any]:
@@ -71,6 +134,7 @@ def _run(simulate, s, label: str, covered, **kw) -> tuple[dict[str, Any], Any]:
         "goal_tolerance": opts.get("goal_tolerance"),
         "outcome": res.outcome,
         "infeasible_on_covered": _infeasible_on(res, covered),
+        "joint_infeasible_links": _joint_infeasible_on(res, covered),
         "summary": _json_safe(res.summary()),
     }
     return run, res
@@ -83,7 +147,8 @@ def attach_simulation(report, s) -> None:
     simulate = analysis.simulate
     covered = _covered_links(report)
     sim: dict[str, Any] = {"mode": "margin", "runs": [], "candidate": False,
-                           "confirmed": False, "artefact": False, "note": ""}  # fmt: skip
+                           "confirmed": False, "artefact": False,
+                           "joint_infeasible_links": [], "note": ""}  # fmt: skip
     report.simulation = sim
     report.counterexample = False
     try:
@@ -92,7 +157,8 @@ def attach_simulation(report, s) -> None:
         sim["note"] = f"not simulated: {exc}"
         return
     sim["runs"].append(first)
-    failed = first["outcome"] != "success" or bool(first["infeasible_on_covered"])
+    sim["joint_infeasible_links"] = first["joint_infeasible_links"]
+    failed = _fails(first)
     if report.verdict != "covered":
         sim["note"] = (
             f"verdict {report.verdict}: the conjecture predicts nothing; "
@@ -100,14 +166,16 @@ def attach_simulation(report, s) -> None:
         )
         return
     if not failed:
-        sim["note"] = "the run agrees with the conjecture (success)"
+        sim["note"] = "the run agrees with the conjecture (success)" + _joint_note(
+            first
+        )
         return
     sim["candidate"] = True
     # The simulator certifies every step exactly (closed-form link events),
     # so the one discretisation parameter to refine is the tick dt.
     second, _ = _run(simulate, s, "rerun at dt/2", covered, dt=first["dt"] / 2)
     sim["runs"].append(second)
-    if second["outcome"] != "success" or second["infeasible_on_covered"]:
+    if _fails(second):
         sim["confirmed"] = True
         report.counterexample = True
         sim["note"] = (

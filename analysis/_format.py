@@ -26,8 +26,9 @@ def _simulation_lines(sim: dict[str, Any]) -> list[str]:
         out.append(
             f"  {run['label']}: outcome {run['outcome']} "
             f"(dt {run['dt']:g}); "
-            f"infeasible_direction on covered links: "
-            f"{run['infeasible_on_covered'] or 'none'}"
+            f"no feasible direction for the goal and a covered link's own "
+            f"constraints: {run['infeasible_on_covered'] or 'none'}; joint only "
+            f"(not a counterexample): {run.get('joint_infeasible_links') or 'none'}"
         )
     if sim.get("note"):
         out.append(f"  {sim['note']}")

@@ -43,6 +43,21 @@ def _choice(value, name: str, choices) -> str:
     return value
 
 
+def _scatter(group: np.ndarray, vec: np.ndarray, n: int):
+    """Rows ``vec`` (K, 2) into stacks by ``group`` (K,): (n, P, 2), (n, P)."""
+    order = np.argsort(group, kind="stable")
+    group, vec = group[order], vec[order]
+    count = np.bincount(group, minlength=n)
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    rank = np.arange(len(group)) - start[group]
+    width = int(count.max(initial=0))
+    C = np.zeros((n, width, 2))
+    M = np.zeros((n, width), bool)
+    C[group, rank] = vec
+    M[group, rank] = True
+    return C, M
+
+
 def sphere_world_of(scenario) -> SphereWorld:
     """The scenario's world as a SphereWorld, or the one-line refusal."""
     w = scenario.world
@@ -75,6 +90,8 @@ class Controller:
         No admissible direction with the goal (it was dropped) / none at all.
     at_goal : ndarray of bool (n,)
         Within ``goal_tolerance`` of the goal (velocity 0).
+        :meth:`own_infeasible` tells, per link, whether a robot's goal with
+        that one link's constraints was already infeasible.
     velocities : ndarray (n, 2)
         The last velocities returned.
 
@@ -149,6 +166,8 @@ class Controller:
         self.ticks = 0
         self._robot_clear = None
         self._no_normals = None
+        z = np.zeros((0, 2))
+        self._rows = (np.zeros(0, int), z, z.copy())
 
     # ------------------------------------------------------------- pieces
     def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
@@ -249,20 +268,74 @@ class Controller:
 
     def _stack(self, link, vi, vj):
         """Scatter constraint rows into per-robot stacks (n, P, 2), (n, P)."""
-        n = self.n
         robot = np.concatenate([self.links[link, 0], self.links[link, 1]])
+        return _scatter(robot, np.concatenate([vi, vj]), self.n)
+
+    def own_infeasible(self, robots) -> np.ndarray:
+        """Per link and end: the goal with the link's own constraints infeasible.
+
+        The conjecture is stated per link ("given any e_ij in G*, a feasible
+        direction always exists"): Sect. V-C and Fig. 6 reason about the
+        goal of one robot together with the range and line-of-sight
+        constraints of one pair.  For each robot flagged in ``robots`` and
+        each link incident to it with an active constraint at the last
+        :meth:`step`, this decides whether that robot's goal direction plus
+        the link's own constraint vectors for that robot (range and every
+        LOS pair of the link) admit no feasible direction
+        (:func:`analysis.feasible_directions` over (link, end) rows, one
+        batched call).  Obstacle half-planes and the robot's other links
+        are not part of the test; the coupling does not change it (one-sided
+        coupling is tested on the same homogeneous vectors).
+
+        Parameters
+        ----------
+        robots : array_like of bool, shape (n,)
+            The robots to examine (the simulator passes those whose goal was
+            dropped or that stopped).
+
+        Returns
+        -------
+        ndarray of bool, shape (L, 2)
+            ``out[l, e]``: robot ``links[l, e]`` is flagged and its goal plus
+            link ``l``'s constraints for it are infeasible.
+
+        Examples
+        --------
+        >>> from analysis import Scenario
+        >>> from topo import Disk, SphereWorld
+        >>> w = SphereWorld(Disk([0, 0], 20))
+        >>> s = Scenario(w, [[0, 0], [-2.99, 0]], [[5, 0], [-5, 0]], [(0, 1)], 3.0)
+        >>> c = Controller(s)
+        >>> _ = c.step(s.starts, 0.01)
+        >>> c.dropped_goal.tolist(), c.own_infeasible(c.dropped_goal).tolist()
+        ([False, False], [[False, False]])
+        """
+        sel = np.asarray(robots, bool).reshape(self.n)
+        L = len(self.links)
+        out = np.zeros((L, 2), bool)
+        link, vi, vj = self._rows
+        if not len(link) or not sel.any():
+            return out
+        lk = np.concatenate([link, link])
+        end = np.repeat([0, 1], len(link))
         vec = np.concatenate([vi, vj])
-        order = np.argsort(robot, kind="stable")
-        robot, vec = robot[order], vec[order]
-        count = np.bincount(robot, minlength=n)
-        start = np.concatenate([[0], np.cumsum(count)[:-1]])
-        rank = np.arange(len(robot)) - start[robot]
-        width = int(count.max(initial=0))
-        C = np.zeros((n, width, 2))
-        M = np.zeros((n, width), bool)
-        C[robot, rank] = vec
-        M[robot, rank] = True
-        return C, M
+        keep = sel[self.links[lk, end]]
+        if not keep.any():
+            return out
+        key = 2 * lk[keep] + end[keep]  # flat index into (L, 2)
+        rows, inv = np.unique(key, return_inverse=True)
+        C, M = _scatter(inv.reshape(-1), vec[keep], len(rows))
+        G = self.goal_directions[self.links.reshape(-1)[rows]]
+        from ..direction import feasible_directions
+
+        u = feasible_directions(
+            np.concatenate([G[:, None], C], axis=1),
+            np.concatenate([np.ones((len(rows), 1), bool), M], axis=1),
+            alpha=self.control.alpha,
+            method="paper",
+        )
+        out.reshape(-1)[rows[np.isnan(u[:, 0])]] = True
+        return out
 
     def _obstacle_normals(self, P: np.ndarray):
         """:func:`analysis.obstacle_constraints` within ``max(los_margin,
@@ -319,6 +392,7 @@ class Controller:
         speed = self.speeds(P, dt)
         self.at_goal = speed == 0
         active, link, vi, vj = self._constraints(P, clear, dist)
+        self._rows = (link, vi, vj)
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
             from ..direction import compose_directions

@@ -270,7 +270,9 @@ def run(
     dist, clear, holds = track.dist, track.clear, track.holds
     min_range = rho - dist
     active_counts = np.zeros(L, np.int64)
-    infeasible_counts = np.zeros(L, np.int64)
+    infeasible_counts = np.zeros(L, np.int64)  # joint: whole constraint set
+    own_counts = np.zeros(L, np.int64)  # per link: goal + that link's own
+    own = np.zeros((L, 2), bool)
     infeasible_robot = np.zeros(n, np.int64)
     shortened = 0
     prev_infeasible = np.zeros(n, bool)
@@ -326,13 +328,18 @@ def run(
                     infeasible[links[:, 0]] | infeasible[links[:, 1]]
                 ) & act_link
                 infeasible_counts += inf_link
+                # the conjecture's per-link reading: the goal of a robot with
+                # the constraints of this one link (batched, see
+                # Controller.own_infeasible)
+                own = ctl.own_infeasible(infeasible) & act_link[:, None]
+                own_counts += own.any(axis=1)
             onset = infeasible & ~prev_infeasible
             for i in np.flatnonzero(onset) if onset.any() else ():
                 dropped = ["goal", "constraints"] if ctl.stopped[i] else ["goal"]
-                inc = (
-                    np.flatnonzero(((links[:, 0] == i) | (links[:, 1] == i)) & act_link)
-                    if L
-                    else []
+                at0, at1 = (links[:, 0] == i, links[:, 1] == i) if L else ((), ())
+                inc = np.flatnonzero((at0 | at1) & act_link) if L else []
+                mine = (
+                    np.flatnonzero((at0 & own[:, 0]) | (at1 & own[:, 1])) if L else []
                 )
                 events.append(
                     Event(
@@ -343,6 +350,8 @@ def run(
                         {
                             "dropped": dropped,
                             "links": [[int(a), int(b)] for a, b in links[inc]],
+                            "own_links": [[int(a), int(b)] for a, b in links[mine]],
+                            "joint": len(mine) == 0,
                         },
                     )
                 )
@@ -575,6 +584,7 @@ def run(
         min_los_margin=track.min_clear,
         active_counts=active_counts,
         infeasible_counts=infeasible_counts,
+        own_infeasible_counts=own_counts,
         infeasible_per_robot=infeasible_robot,
         shortened_steps=shortened,
         same_side=ss,

@@ -27,7 +27,8 @@ EVENT_KINDS: dict[str, str] = {
     "link_lost": "a link of G* failed (exact time within the step; paper mode)",
     "link_restored": "a lost link held again (at a tick; paper mode)",
     "infeasible_direction": "no admissible direction: the goal (and maybe the "
-    "constraints) was dropped",
+    "constraints) was dropped; detail: links (active incident links), own_links "
+    "(those whose own constraints with the goal are infeasible), joint",
     "collision": "a proposed step would have left free space and was shortened",
     "stalled": "the summed distance to the goals stopped falling",
     "blocked": "no robot that is not at its goal could move",
@@ -145,14 +146,20 @@ _ARRAYS = (
     "min_los_margin",
     "active_counts",
     "infeasible_counts",
+    "own_infeasible_counts",
     "infeasible_per_robot",
 )
 _DTYPES = {
     "reached": bool,
     "active_counts": np.int64,
     "infeasible_counts": np.int64,
+    "own_infeasible_counts": np.int64,
     "infeasible_per_robot": np.int64,
 }
+#: Per-link arrays added after ``swarmlink.run/1`` was first written: a file
+#: without one loads with zeros (such a run never attributed an infeasible
+#: direction to a single link's own constraints).
+_ADDED = ("own_infeasible_counts",)
 
 
 @dataclass(eq=False)
@@ -185,8 +192,17 @@ class SimulationResult:
         Ticks in which the link's range or line-of-sight constraint was
         active for at least one of its robots.
     infeasible_counts : ndarray of int (L,)
-        Ticks in which a robot of the link, with this link's constraint
-        active, had no admissible direction (goal dropped or stopped).
+        Joint: ticks in which a robot of the link, with this link's
+        constraint active, had no admissible direction for its whole
+        constraint set (goal dropped or stopped; the robot's other links
+        included).
+    own_infeasible_counts : ndarray of int (L,)
+        Per link (the conjecture's reading): ticks in which a robot of the
+        link had no admissible direction and its goal together with this
+        link's own constraints for it (range and every LOS pair) was already
+        infeasible (:meth:`analysis.Controller.own_infeasible`).  At most
+        ``infeasible_counts`` in cooperative coupling; 0 in files written
+        before the field existed.
     infeasible_per_robot : ndarray of int (n,)
         Ticks in which each robot had no admissible direction.
     shortened_steps : int
@@ -223,6 +239,7 @@ class SimulationResult:
     min_los_margin: np.ndarray
     active_counts: np.ndarray
     infeasible_counts: np.ndarray
+    own_infeasible_counts: np.ndarray
     infeasible_per_robot: np.ndarray
     shortened_steps: int
     same_side: list[bool | None]
@@ -246,6 +263,7 @@ class SimulationResult:
             np.full(L, np.inf),
             np.zeros(L, np.int64),
             np.zeros(L, np.int64),
+            np.zeros(L, np.int64),
             np.zeros(n, np.int64),
             0,
             [None] * L,
@@ -255,6 +273,11 @@ class SimulationResult:
         )
 
     # ----------------------------------------------------------- summaries
+    def _links_where(self, flags: np.ndarray) -> list[list[int]]:
+        return [
+            [int(a), int(b)] for (a, b), f in zip(self.links, flags, strict=True) if f
+        ]
+
     @property
     def success(self) -> bool:
         """``outcome == "success"``."""
@@ -283,6 +306,8 @@ class SimulationResult:
         ['all_links_kept', 'events', 'infeasible_ticks']
         """
         L = len(self.links)
+        own = np.asarray(self.own_infeasible_counts) > 0
+        joint = (np.asarray(self.infeasible_counts) > 0) & ~own
         return _enc(
             {
                 "outcome": self.outcome,
@@ -304,6 +329,8 @@ class SimulationResult:
                 "min_robot_distance": float(self.min_robot_distance),
                 "shortened_steps": int(self.shortened_steps),
                 "infeasible_ticks": int(np.sum(self.infeasible_per_robot)),
+                "own_infeasible_links": self._links_where(own),
+                "joint_infeasible_links": self._links_where(joint),
                 "same_side": self.same_side,
                 "link_lost_summary": self.link_lost_summary,
                 "options": self.options,
@@ -332,6 +359,9 @@ class SimulationResult:
             f"{s['min_los_margin']}, min robot distance {s['min_robot_distance']}",
             f"steps shortened: {s['shortened_steps']}; ticks without an "
             f"admissible direction (robot-ticks): {s['infeasible_ticks']}",
+            f"links with an infeasible direction: own constraints with the "
+            f"goal {s['own_infeasible_links'] or 'none'}; joint only "
+            f"{s['joint_infeasible_links'] or 'none'}",
             f"options: mode {s['options'].get('mode')}, method "
             f"{s['options'].get('method')}, coupling {s['options'].get('coupling')}",
         ]
@@ -369,6 +399,8 @@ class SimulationResult:
             )
         kw: dict[str, Any] = {}
         for f in fields(cls):
+            if f.name in _ADDED and f.name not in d:
+                d = {**d, f.name: [0] * len(d["links"])}
             x = d[f.name]
             if f.name in _ARRAYS:
                 arr = np.array(_dec_floats(x), dtype=_DTYPES.get(f.name, float))
@@ -403,7 +435,7 @@ class SimulationResult:
         if p.suffix.lower() == ".npz":
             with np.load(p, allow_pickle=False) as z:
                 d = json.loads(str(z["meta"]))
-                d.update({k: z[k] for k in _ARRAYS})
+                d.update({k: z[k] for k in _ARRAYS if k in z.files})
             return cls.from_dict(d)
         return cls.from_dict(json.loads(p.read_text()))
 

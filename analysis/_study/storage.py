@@ -32,8 +32,12 @@ __all__ = [
     "canonical_json",
 ]
 
-SCHEMA_VERSION = 1
-"""Version of the table layout below (also ``PRAGMA user_version``)."""
+SCHEMA_VERSION = 2
+"""Version of the table layout below (also ``PRAGMA user_version``).
+
+2: the per-link infeasibility rule (``own_infeasible_steps``,
+``joint_infeasible_on_covered``; ``links.own_infeasible_count``).
+"""
 
 TRIAL_COLUMNS: dict[str, str] = {
     "trial": "INTEGER PRIMARY KEY",
@@ -60,7 +64,9 @@ TRIAL_COLUMNS: dict[str, str] = {
     "min_robot_distance": "REAL",
     "shortened_steps": "INTEGER",
     "infeasible_steps": "INTEGER",
+    "own_infeasible_steps": "INTEGER",
     "infeasible_on_covered": "TEXT",
+    "joint_infeasible_on_covered": "TEXT",
     "same_side": "TEXT",
     "candidate": "INTEGER",
     "rerun_outcome": "TEXT",
@@ -97,6 +103,7 @@ LINK_COLUMNS: dict[str, str] = {
     "min_los_margin": "REAL",
     "active_count": "INTEGER",
     "infeasible_count": "INTEGER",
+    "own_infeasible_count": "INTEGER",
     "same_side": "INTEGER",
 }
 """Columns of ``links`` (one row per trial and desired link)."""
@@ -161,7 +168,7 @@ class StudyConfig:
     --------
     >>> c = StudyConfig("tiny", {"n_robots": [2, 3]}, 1, {}, "m:f")
     >>> c.schema_version
-    1
+    2
     """
 
     family: str

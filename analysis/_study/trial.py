@@ -92,9 +92,26 @@ def link_failures(scenario, result) -> list[dict[str, Any]]:
     """Per desired link: lost, both robots reached, failed.
 
     ``result`` is an :class:`analysis.SimulationResult`.  A link failed when
-    it was lost, an ``infeasible_direction`` was logged on it (read as
-    ``swarmlink check --simulate`` reads it), or one of its robots did not
-    reach its goal: the conjecture's conclusion for that link is false.
+    it was lost, an infeasible direction is attributed to it by the per-link
+    rule of ``swarmlink check --simulate`` (``own_infeasible_counts > 0``: a
+    robot of the link had no feasible direction for its goal and this link's
+    own constraints), or one of its robots did not reach its goal: the
+    conjecture's conclusion for that link is false.  Joint-only
+    infeasibility (only with all of a robot's links together) does not fail
+    a link.
+
+    Examples
+    --------
+    >>> from analysis import SimulationResult
+    >>> r = SimulationResult.empty(2, [(0, 1)])
+    >>> r.reached[:] = True
+    >>> s = type("S", (), {"links": [(0, 1)]})()
+    >>> r.infeasible_counts[0] = 5  # joint only: not a failure
+    >>> link_failures(s, r)[0]["failed"]
+    False
+    >>> r.own_infeasible_counts[0] = 3  # goal + this link's own constraints
+    >>> link_failures(s, r)[0]["failed"]
+    True
     """
     from analysis._check_simulate import _infeasible_on
 
@@ -126,15 +143,19 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     Records the feasibility report (verdict, reasons, every check's status,
     per link its hypotheses and ``covered``) and a margin-mode simulation
     (outcome, event counts, minimum margins, shortened steps, ``same_side``,
-    per link lost / both reached / failed).  The run and its confirmation
-    are exactly those of ``swarmlink check --simulate``: a run that does not
-    succeed, or logs an ``infeasible_direction`` on a covered link, makes a
-    ``covered`` (here also an ``open``) trial a *candidate*; it is rerun at
-    ``dt/2`` and is *confirmed* when the rerun fails too (otherwise a discretisation artefact).  With
+    per link lost / both reached / failed, joint and own infeasible ticks).
+    The run and its confirmation are exactly those of ``swarmlink check
+    --simulate``: a run that does not succeed, or in which a covered link
+    has ``own_infeasible_counts > 0`` (a robot of it had no feasible
+    direction for its goal and that link's own constraints), makes a
+    ``covered`` (here also an ``open``) trial a *candidate*; joint-only
+    infeasibility is recorded (``joint_infeasible_on_covered``) but makes
+    no candidate.  A candidate is rerun at ``dt/2`` and is *confirmed* when
+    the rerun fails too (otherwise a discretisation artefact).  With
     ``options["paper_mode"]`` a paper-mode run's outcome is recorded too.
     """
     import analysis
-    from analysis._check_simulate import _covered_links, _run
+    from analysis._check_simulate import _covered_links, _fails, _run
 
     t0 = time.perf_counter()
     rep = analysis.feasibility_report(scenario)
@@ -178,6 +199,7 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     row["simulate_seconds"] = t2 - t1
     row.update(_sim_columns(res))
     row["infeasible_on_covered"] = first["infeasible_on_covered"]
+    row["joint_infeasible_on_covered"] = first["joint_infeasible_links"]
     per_link = link_failures(scenario, res)
     same = list(res.same_side)
     for k, lk in enumerate(links):
@@ -187,9 +209,10 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
             min_los_margin=float(res.min_los_margin[k]),
             active_count=int(res.active_counts[k]),
             infeasible_count=int(res.infeasible_counts[k]),
+            own_infeasible_count=int(res.own_infeasible_counts[k]),
             same_side=None if same[k] is None else bool(same[k]),
         )
-    failed = first["outcome"] != "success" or bool(first["infeasible_on_covered"])
+    failed = _fails(first)
     candidate = row["verdict"] in ("covered", "open") and failed
     row["candidate"] = candidate
     if candidate:
@@ -197,9 +220,7 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
         second, rerun = _run(analysis.simulate, scenario, "rerun", covered, dt=dt)
         row["rerun_seconds"] = time.perf_counter() - t2
         row["rerun_outcome"] = second["outcome"]
-        row["confirmed"] = second["outcome"] != "success" or bool(
-            second["infeasible_on_covered"]
-        )
+        row["confirmed"] = _fails(second)
         again = link_failures(scenario, rerun)
         for k, lk in enumerate(links):
             lk["rerun_failed"] = again[k]["failed"]
@@ -227,5 +248,6 @@ def _sim_columns(res) -> dict[str, Any]:
         "min_robot_distance": float(res.min_robot_distance),
         "shortened_steps": int(res.shortened_steps),
         "infeasible_steps": int(sum(int(x) for x in res.infeasible_counts)),
+        "own_infeasible_steps": int(sum(int(x) for x in res.own_infeasible_counts)),
         "same_side": [None if x is None else bool(x) for x in res.same_side],
     }

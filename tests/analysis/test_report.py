@@ -418,8 +418,10 @@ def _fake_simulate(outcomes, calls):
         calls.append({"mode": mode, "dt": dt, **kw})
         out = outcomes[len(calls) - 1]
         ev = []
-        if out == "infeasible":
-            ev = [_FakeEvent("infeasible_direction", (0,), None, {"links": [[0, 1]]})]
+        if out in ("infeasible", "joint"):  # per link / joint only
+            own = [[0, 1]] if out == "infeasible" else []
+            detail = {"links": [[0, 1]], "own_links": own, "joint": not own}
+            ev = [_FakeEvent("infeasible_direction", (0,), None, detail)]
             out = "success"
         return _FakeRun(out, ev, dt or scenario.control.dt)
 
@@ -434,6 +436,7 @@ def _fake_simulate(outcomes, calls):
         (["stalled", "timeout"], 2, True, True),
         (["infeasible", "infeasible"], 2, True, True),
         (["infeasible", "success"], 2, True, False),
+        (["joint"], 1, False, False),  # joint-only infeasibility: no candidate
     ],
 )
 def test_simulate_candidate_rerun_and_confirmation(
