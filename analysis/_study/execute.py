@@ -547,7 +547,7 @@ def run_study(
             elif scheduler is not None:
                 _run_dask(spec, todo, scheduler, emit, attempts)
             else:
-                _run_local(spec, todo, workers or os.cpu_count() or 1, emit, attempts)
+                _run_local(spec, todo, workers or _cores(), emit, attempts)
         except KeyboardInterrupt:
             run.interrupted = True
         finally:
@@ -557,6 +557,14 @@ def run_study(
         store.close()
     run.seconds = time.perf_counter() - t0
     return run
+
+
+def _cores() -> int:
+    """Cores this process may run on (its CPU affinity), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
 
 
 def _progress(enabled: bool, total: int, initial: int):
