@@ -301,14 +301,20 @@ class Controller:
 
         Examples
         --------
+        Range pulls robot 0 towards robot 1 (+x), the disk just below the
+        link pushes it up (+y), and its goal lies down-left (Fig. 6's
+        infeasible wedge):
+
         >>> from analysis import Scenario
         >>> from topo import Disk, SphereWorld
-        >>> w = SphereWorld(Disk([0, 0], 20))
-        >>> s = Scenario(w, [[0, 0], [-2.99, 0]], [[5, 0], [-5, 0]], [(0, 1)], 3.0)
+        >>> w = SphereWorld(Disk([0, 0], 20), [Disk([1.5, -1.03], 1)])
+        >>> s = Scenario(w, [[0, 0], [2.95, 0]], [[-2, -2], [0.5, -2.5]], [(0, 1)], 3.0)
         >>> c = Controller(s)
         >>> _ = c.step(s.starts, 0.01)
-        >>> c.dropped_goal.tolist(), c.own_infeasible(c.dropped_goal).tolist()
-        ([False, False], [[False, False]])
+        >>> c.active.tolist(), c.dropped_goal.tolist()
+        ([[True, True]], [True, False])
+        >>> c.own_infeasible(c.dropped_goal).tolist()
+        [[True, False]]
         """
         sel = np.asarray(robots, bool).reshape(self.n)
         L = len(self.links)
