@@ -186,3 +186,19 @@ def test_search_shrinks_and_reports(tmp_path, monkeypatch):
     assert r.exit_code == 3 and "no confirmed counterexample in 3 trials" in r.stdout
     r = run("study", "search", "--family", "nope", "--budget", 3, "--out", tmp_path)
     assert r.exit_code == 2
+
+
+def test_report_refuses_what_is_not_a_study(tmp_path):
+    junk = tmp_path / "junk.db"
+    junk.write_bytes(b"not sqlite at all, not even close" * 10)
+    for path, reason in (
+        (tmp_path / "missing.db", "no such study database"),
+        (junk, "not a study database"),
+    ):
+        r = run("study", "report", path)
+        assert r.exit_code == 2, r.output
+        assert r.stderr.count("\n") == 1 and reason in r.stderr
+    r = run(
+        "study", "counterexamples", tmp_path / "missing.db", "--out", tmp_path / "o"
+    )
+    assert r.exit_code == 2 and "no such study database" in r.stderr
