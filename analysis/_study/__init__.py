@@ -5,6 +5,7 @@
 * :mod:`.execute` - running trials: one trial, local pool, Dask, resume;
 * :mod:`.stats` - exact binomial confidence bounds;
 * :mod:`.report` - the study report and its plots;
-* :mod:`.shrink` - counterexample search and shrinking;
+* :mod:`.shrink` - shrinking a counterexample to a minimal one;
+* :mod:`.artefacts` - counterexample files, and the search that shrinks them;
 * :mod:`.cli` - the ``swarmlink study`` commands.
 """
