@@ -26,6 +26,14 @@ def write_figures(scenario: Scenario, stem: Path) -> list[Path]:
 
     Returns the files written (none when :mod:`analysis.plot` lacks
     ``plot_run`` / ``animate`` or the run cannot be made).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from analysis.families import sample_scenario
+    >>> stem = Path(tempfile.mkdtemp()) / "t0"
+    >>> [p.suffix for p in write_figures(sample_scenario("tiny", 0, 0), stem)]  # doctest: +SKIP
+    ['.png', '.gif']
     """
     import analysis
     from analysis import plot
@@ -88,6 +96,19 @@ def write_counterexamples(
     -------
     list of dict
         Per counterexample: ``trial`` and ``files`` (scenario JSON first).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from analysis._study.execute import run_study
+    >>> from analysis._study.trial import null_trial
+    >>> d = tempfile.mkdtemp()
+    >>> opts = {"planted_robots": 3}  # fake confirmed counterexamples
+    >>> _ = run_study(os.path.join(d, "s.db"), "tiny", 2, 0, workers=1,
+    ...               trial=null_trial, options=opts)
+    >>> got = write_counterexamples(os.path.join(d, "s.db"), d, figures=False)
+    >>> [(g["trial"], g["files"][0].name) for g in got]
+    [(1, 'tiny-seed0-trial1.json')]
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -130,6 +151,17 @@ def search(
     list of dict
         Per counterexample: ``trial``, ``original``, ``minimal`` (paths),
         ``robots``, ``links``, ``obstacles`` (of the minimal one), ``steps``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from analysis.families import get_family
+    >>> from analysis._study.trial import null_trial
+    >>> found = search(get_family("tiny"), 2, 0, tempfile.mkdtemp(), workers=1,
+    ...                predicate=lambda s: s.world.n_obstacles >= 1,
+    ...                trial=null_trial, options={"planted_robots": 3})
+    >>> [(f["trial"], f["robots"], f["obstacles"]) for f in found]
+    [(1, 1, 1)]
     """
     from .execute import run_study
 

@@ -192,7 +192,18 @@ def _group_lines(name: str, g: dict[str, Any]) -> list[str]:
 
 
 def format_report(report: dict[str, Any]) -> str:
-    """Human-readable text of :func:`study_report`'s result."""
+    """Human-readable text of :func:`study_report`'s result.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from analysis._study.execute import run_study
+    >>> from analysis._study.trial import null_trial
+    >>> p = os.path.join(tempfile.mkdtemp(), "s.db")
+    >>> _ = run_study(p, "tiny", 3, workers=1, trial=null_trial)
+    >>> print(format_report(study_report(p)).splitlines()[0])  # doctest: +ELLIPSIS
+    family tiny (seed 0, ...): 3 trials, 0 errors; covered 0, open 3, infeasible 0
+    """
     out: list[str] = []
     for f in report["families"]:
         v = f["verdicts"]
@@ -229,6 +240,16 @@ def report_plots(dbs, out_dir: str | os.PathLike) -> list[Path]:
     """Write ``outcomes.png`` (outcomes against parameters) and ``margins.png``.
 
     One pair per database, prefixed with the family name.  Returns the paths.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from analysis._study.execute import run_study
+    >>> from analysis._study.trial import null_trial
+    >>> d = tempfile.mkdtemp()
+    >>> _ = run_study(os.path.join(d, "s.db"), "tiny", 3, workers=1, trial=null_trial)
+    >>> [p.name for p in report_plots([os.path.join(d, "s.db")], d)]
+    ['tiny-outcomes.png', 'tiny-margins.png']
     """
     import matplotlib
 

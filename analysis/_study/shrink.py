@@ -81,12 +81,28 @@ def remove_robot(s: Scenario, r: int) -> Scenario | None:
 
 
 def remove_link(s: Scenario, k: int) -> Scenario | None:
-    """``s`` without desired link number ``k``."""
+    """``s`` without desired link number ``k``; None if invalid.
+
+    Examples
+    --------
+    >>> from analysis.families import sample_scenario
+    >>> s = sample_scenario("paper-small", 0, 0)
+    >>> len(remove_link(s, 0).links), remove_link(s, 0).links == s.links[1:]
+    (4, True)
+    """
     return _build(s, links=[e for m, e in enumerate(s.links) if m != k])
 
 
 def remove_obstacle(s: Scenario, o: int) -> Scenario | None:
-    """``s`` without obstacle ``o``."""
+    """``s`` without obstacle ``o``; None if invalid.
+
+    Examples
+    --------
+    >>> from analysis.families import sample_scenario
+    >>> s = sample_scenario("paper-small", 0, 0)
+    >>> remove_obstacle(s, 3).world.n_obstacles
+    3
+    """
     obs = [ob for m, ob in enumerate(s.world.obstacles) if m != o]
     return _build(s, world=SphereWorld(s.world.boundary, obs))
 
@@ -234,6 +250,12 @@ def confirmed_counterexample(scenario: Scenario) -> bool:
 
     The predicate :func:`analysis.study.search` shrinks with; it runs the
     default trial (:func:`analysis._study.trial.conjecture_trial`).
+
+    Examples
+    --------
+    >>> from analysis.families import sample_scenario
+    >>> confirmed_counterexample(sample_scenario("tiny", 0, 0))  # covered, succeeds
+    False
     """
     from .trial import conjecture_trial
 

@@ -117,7 +117,13 @@ class StudyMismatch(SwarmlinkError, ValueError):
 
 
 def package_version() -> str:
-    """The installed swarmlink version (``"unknown"`` when not installed)."""
+    """The installed swarmlink version (``"unknown"`` when not installed).
+
+    Examples
+    --------
+    >>> package_version().count(".") >= 1 or package_version() == "unknown"
+    True
+    """
     try:
         return version("swarmlink")
     except PackageNotFoundError:  # pragma: no cover - source checkout

@@ -153,6 +153,14 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     no candidate.  A candidate is rerun at ``dt/2`` and is *confirmed* when
     the rerun fails too (otherwise a discretisation artefact).  With
     ``options["paper_mode"]`` a paper-mode run's outcome is recorded too.
+
+    Examples
+    --------
+    >>> from analysis.families import sample_scenario
+    >>> s = sample_scenario("tiny", 0, 0)
+    >>> row = conjecture_trial(s, {})
+    >>> row["verdict"], row["outcome"], row["candidate"], len(row["links"])
+    ('covered', 'success', False, 1)
     """
     import analysis
     from analysis._check_simulate import _covered_links, _fails, _run
