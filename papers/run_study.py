@@ -56,7 +56,7 @@ from analysis.scenario import save_scenario  # noqa: E402
 
 SEED = 2026
 CONFIDENCE = 0.99
-FULL = {"tiny": 120, "paper-small": 30, "gauntlet": 30}
+FULL = {"tiny": 300, "paper-small": 80, "gauntlet": 80, "paper-large": 16}
 QUICK = {"tiny": 3}
 EFFECT_OPEN = (
     "cycles_trivial",
@@ -89,7 +89,13 @@ def load(db: Path) -> dict:
     links = [dict(r) for r in con.execute("SELECT * FROM links ORDER BY trial, link")]
     con.close()
     for r in trials:
-        for col in ("checks", "reasons", "infeasible_on_covered", "event_counts"):
+        for col in (
+            "checks",
+            "reasons",
+            "infeasible_on_covered",
+            "event_counts",
+            "joint_infeasible_on_covered",
+        ):
             r[col] = json.loads(r[col]) if r.get(col) else None
     for lk in links:
         lk["hypotheses"] = json.loads(lk["hypotheses"]) if lk.get("hypotheses") else {}
@@ -118,7 +124,7 @@ def artefact(r: dict) -> bool:
 
 
 def link_failed(lk: dict) -> bool:
-    """A link failed: lost, infeasible direction on it, or a robot of it did
+    """A link failed: lost, own-link infeasible direction, or a robot of it did
     not reach its goal, in the run and again in the dt/2 rerun."""
     return bool(lk.get("confirmed"))
 
@@ -387,10 +393,14 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
     add("A trial is one seeded scenario: `swarmlink check` (verdict `covered` = "
         "every hypothesis and assumption holds for every link; `open` = one fails; "
         "`infeasible` = proved unsolvable), then a margin-mode simulation.  A run "
-        "*fails* when its outcome is not `success` or it logs an "
-        "`infeasible_direction` on a covered link; a failure is *confirmed* when "
-        "the rerun at dt/2 fails too, else it is a discretisation artefact.  Only "
-        "confirmed failures count below.")  # fmt: skip
+        "*fails* when its outcome is not `success` or, at some tick, a robot of a "
+        "covered link had no feasible direction for its goal together with *that "
+        "link's own* range and line-of-sight constraints (the conjecture is "
+        "stated per link, 'given any e_ij'); a robot left without a direction "
+        "only by all its links together (*joint-only* infeasibility) is counted "
+        "but is not a failure.  A failure is *confirmed* when the rerun at dt/2 "
+        "fails too, else it is a discretisation artefact.  Only confirmed "
+        "failures count below.")  # fmt: skip
     add("")
 
     add(SECTIONS[0])
@@ -462,9 +472,11 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
             c = Counter(str(r["outcome"]) for r in rs)
             rows.append([f"`{fam}`", v, len(rs)] + [c[o] for o in outcomes] + [
                 sum(bool(r["infeasible_on_covered"]) for r in rs),
+                sum(bool(r.get("joint_infeasible_on_covered")) for r in rs),
                 sum(bool(r.get("candidate")) for r in rs),
                 sum(confirmed(r) for r in rs), sum(artefact(r) for r in rs)])  # fmt: skip
-    L += table(["family", "verdict", "trials", *outcomes, "infeasible dir. on covered link",
+    L += table(["family", "verdict", "trials", *outcomes,
+                "own-link infeasible direction", "joint-only infeasible",
                 "candidates", "confirmed", "artefacts"], rows)  # fmt: skip
 
     add(SECTIONS[3])
@@ -506,8 +518,9 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
     add(SECTIONS[5])
     add("")
     add("One row per (trial, link) of G*, trials `covered` or `open`.  A link "
-        "*fails* when it was lost, an infeasible direction was logged on it, or one "
-        "of its robots missed its goal, in the run and again in the dt/2 rerun.")  # fmt: skip
+        "*fails* when it was lost, a robot of it had no feasible direction for "
+        "its own constraints, or one of its robots missed its goal, in the run "
+        "and again in the dt/2 rerun.")  # fmt: skip
     add("")
     rows = []
     for fam, d in data.items():
@@ -614,7 +627,8 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
                 "refuted", "replay (first one)"], rows)  # fmt: skip
     add("**Which part of the conclusion fails?**  The conclusion has two parts. "
         "(a) *a feasible direction always exists*: refuted by a confirmed covered "
-        "trial whose first run logged an `infeasible_direction` on a covered link; "
+        "trial whose first run left a robot of a covered link without a feasible "
+        "direction for that link's own constraints; "
         "(b) *the link is kept and both robots reach their goals*: refuted by a "
         "confirmed covered trial whose run and rerun both end other than "
         "`success` (the outcomes table shows which outcomes).")  # fmt: skip
@@ -737,7 +751,19 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
     if meta["quick"]:
         add("- **This is the --quick run**: a handful of `tiny` trials to check "
             "that the report renders; its numbers mean nothing.")  # fmt: skip
-    add(f"- Run time: {meta['seconds']:.0f} s with {meta['workers']} worker(s).")
+    from analysis.families import FAMILIES
+
+    skipped = [f for f in FAMILIES if f not in data]
+    if skipped:
+        add(f"- **Families not sampled** in this run (time budget): "
+            f"{', '.join(f'`{f}`' for f in skipped)}.")  # fmt: skip
+    busy = sum(
+        float(r.get("trial_seconds") or 0) for d in data.values() for r in d["all"]
+    )
+    add(f"- Run time of this invocation: {meta['seconds']:.0f} s with "
+        f"{meta['workers']} worker(s); the trials themselves took {busy:.0f} s "
+        "of worker wall-clock time in all (sum of `trial_seconds`), on a shared, "
+        "loaded 2-core machine.")  # fmt: skip
     add("")
     return "\n".join(L)
 
@@ -782,7 +808,10 @@ def main(argv=None) -> int:
     fdir = out / "study" / "figures"
     fdir.mkdir(parents=True, exist_ok=True)
     figs = [rates_figure(data, fdir / "rates.png")]
-    figs += study.report_plots(list(dbs.values()), fdir)
+    try:
+        figs += study.report_plots(list(dbs.values()), fdir)
+    except study.StudyMismatch as exc:  # databases of another schema version
+        print(f"no study plots: {exc}")
     status = git("status", "--porcelain", "--untracked-files=no")
     commit = git("rev-parse", "--short", "HEAD")
     snap = Path(analysis.__file__).resolve().parents[1]
