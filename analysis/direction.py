@@ -163,28 +163,17 @@ class _Cone(NamedTuple):
     line: np.ndarray  # (n,) two gaps >= pi: every vector on one line (both ways)
 
 
-def _cone(U: np.ndarray, valid: np.ndarray, line: bool = False) -> _Cone:
-    """Extreme unit vectors of the cone of the vectors ``U`` (n, P, 2), batched.
+def _cone_core(ang: np.ndarray, valid: np.ndarray, line: bool = False):
+    """The angular part of :func:`_cone` on precomputed angles ``ang`` (n, P).
 
-    ``U`` need not be normalised (``arctan2`` is scale-free); ``valid`` must
-    exclude zero vectors (:func:`_nonzero`).
-
-    Sort the angles along axis 1; the largest circular gap between
-    consecutive angles is the complement of the cone.  ``v_a`` follows the
-    gap (every other vector is counter-clockwise of it: ``v_a x v_j >= 0``)
-    and ``v_b`` precedes it (``v_b x v_l <= 0``), as in Algorithm 1.
-    Absent vectors take the sentinel angle ``min + 2 pi`` (valid angles are
-    ``<= pi <=`` the sentinel), so one sort and one difference give every
-    gap, the wrap-around one included.  With
-    ``line``, also flag rows with a second gap ``>= pi - ANGLE_TOL``.
+    Returns ``count, feasible, ia, ib, width, two``: ``ia`` / ``ib`` are the
+    columns of ``v_a`` / ``v_b`` (the first valid column at that angle).
+    Each row depends on that row alone (and not on trailing invalid
+    columns), so callers may batch rows and pad with invalid columns.
     """
     n, P = valid.shape
     rows = np.arange(n)
-    count = valid.sum(axis=1)
-    if P == 0:
-        z = np.zeros((n, 2))
-        return _Cone(count, np.ones(n, bool), z, z.copy(), np.zeros(n), z[:, 0] > 0)
-    ang = np.arctan2(U[..., 1], U[..., 0])
+    count = np.count_nonzero(valid, axis=1)
     full = bool(valid.all())
     ext = np.empty((n, P + 1))
     if full:
@@ -205,15 +194,62 @@ def _cone(U: np.ndarray, valid: np.ndarray, line: bool = False) -> _Cone:
         eq_a &= valid
         eq_b &= valid
     ia, ib = np.argmax(eq_a, axis=1), np.argmax(eq_b, axis=1)
-    va = _unit(U[rows, ia], np.ones(n, bool))[0]
-    vb = _unit(U[rows, ib], np.ones(n, bool))[0]
     feasible = (count == 0) | (g >= np.pi - ANGLE_TOL)
     width = np.where(count >= 1, _TWO_PI - g, 0.0)
-    two = np.zeros(n, bool)
+    two = None
     if line:
         gaps[rows, k] = -np.inf
         two = (count >= 2) & (np.max(gaps, axis=1) >= np.pi - ANGLE_TOL)
+    return count, feasible, ia, ib, width, two
+
+
+def _cone(U: np.ndarray, valid: np.ndarray, line: bool = False) -> _Cone:
+    """Extreme unit vectors of the cone of the vectors ``U`` (n, P, 2), batched.
+
+    ``U`` need not be normalised (``arctan2`` is scale-free); ``valid`` must
+    exclude zero vectors (:func:`_nonzero`).
+
+    Sort the angles along axis 1; the largest circular gap between
+    consecutive angles is the complement of the cone.  ``v_a`` follows the
+    gap (every other vector is counter-clockwise of it: ``v_a x v_j >= 0``)
+    and ``v_b`` precedes it (``v_b x v_l <= 0``), as in Algorithm 1.
+    Absent vectors take the sentinel angle ``min + 2 pi`` (valid angles are
+    ``<= pi <=`` the sentinel), so one sort and one difference give every
+    gap, the wrap-around one included.  With
+    ``line``, also flag rows with a second gap ``>= pi - ANGLE_TOL``.
+    """
+    n, P = valid.shape
+    if P == 0:
+        z = np.zeros((n, 2))
+        count = np.zeros(n, np.intp)
+        return _Cone(count, np.ones(n, bool), z, z.copy(), np.zeros(n), z[:, 0] > 0)
+    rows = np.arange(n)
+    ang = np.arctan2(U[..., 1], U[..., 0])
+    count, feasible, ia, ib, width, two = _cone_core(ang, valid, line)
+    va = _unit(U[rows, ia], np.ones(n, bool))[0]
+    vb = _unit(U[rows, ib], np.ones(n, bool))[0]
+    if two is None:
+        two = np.zeros(n, bool)
     return _Cone(count, feasible, va, vb, width, two)
+
+
+def _cone_pre(
+    ang: np.ndarray, W: np.ndarray, valid: np.ndarray, line: bool = False
+) -> _Cone:
+    """:func:`_cone` from precomputed angles (n, P) and unit vectors (n, P, 2).
+
+    ``W`` must be ``_unit(U, _nonzero(U, True))``: then every field equals
+    that of ``_cone(U, valid, line)`` (the unit vector of a picked column is
+    the same floating-point value either way).
+    """
+    n, P = valid.shape
+    if P == 0:
+        return _cone(np.zeros((n, 0, 2)), valid, line)
+    rows = np.arange(n)
+    count, feasible, ia, ib, width, two = _cone_core(ang, valid, line)
+    if two is None:
+        two = np.zeros(n, bool)
+    return _Cone(count, feasible, W[rows, ia], W[rows, ib], width, two)
 
 
 def _rot_plus(v: np.ndarray) -> np.ndarray:
@@ -236,13 +272,18 @@ def _normalise_rows(u: np.ndarray) -> np.ndarray:
 
 def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
     """Algorithm 1, batched (vectors need not be unit); NaN rows when infeasible."""
-    c = _cone(U, valid)
+    return _paper_of(_cone(U, valid), alpha)
+
+
+def _paper_of(c: _Cone, alpha: float) -> np.ndarray:
+    """Algorithm 1's direction from the cone ``c`` (NaN rows when infeasible)."""
     # alpha Rot(+90) v_a + (1 - alpha) Rot(-90) v_b
     u = np.empty_like(c.va)
     u[:, 0] = (1.0 - alpha) * c.vb[:, 1] - alpha * c.va[:, 1]
     u[:, 1] = alpha * c.va[:, 0] - (1.0 - alpha) * c.vb[:, 0]
     narrow = c.width <= PARALLEL_TOL
-    u[narrow] = c.va[narrow] + c.vb[narrow]  # zero width: the common direction
+    if narrow.any():
+        u[narrow] = c.va[narrow] + c.vb[narrow]  # zero width: the common direction
     u = _normalise_rows(u)
     u[c.count == 0] = 0.0
     u[~c.feasible] = np.nan
@@ -253,7 +294,15 @@ def _goal_closest(U: np.ndarray, valid: np.ndarray) -> np.ndarray:
     """Unit direction of ``K = {u : u . U_i >= 0, i >= 1}`` closest to U_0."""
     g = _unit(U[:, 0], valid[:, 0])[0]
     Uc, vc = U[:, 1:], valid[:, 1:]
-    c = _cone(Uc, vc, line=True)
+    return _goal_closest_of(g, valid[:, 0], Uc, vc, _cone(Uc, vc, line=True))
+
+
+def _goal_closest_of(g, vg, Uc, vc, c: _Cone) -> np.ndarray:
+    """:func:`_goal_closest` from a unit goal and the constraints' cone.
+
+    ``g`` is the unit goal (zeros where ``~vg``), ``c`` the cone of the
+    constraints ``Uc`` (with ``line=True``).
+    """
     # the sign of g . c needs no normalisation of c, and cannot be lost to
     # overflow (|g| = 1: each product is finite, an overflowing sum keeps it)
     with np.errstate(over="ignore"):
@@ -267,7 +316,7 @@ def _goal_closest(U: np.ndarray, valid: np.ndarray) -> np.ndarray:
     da, db = np.sum(ea * g, axis=1), np.sum(eb * g, axis=1)
     edge = np.where((da >= db)[:, None], ea, eb)
     u = np.where(admissible[:, None], g, edge)
-    u[~valid[:, 0]] = 0.0  # zero goal: the QP answer u = 0
+    u[~vg] = 0.0  # zero goal: the QP answer u = 0
     u[~c.feasible] = np.nan  # K = {0}
     return u
 
@@ -490,32 +539,65 @@ def compose_directions(
             raise ValueError(
                 f"obstacle_normals: expected {n} rows to match goals, got {len(N)}"
             )
-    Ug, vg = g[:, None, :], _nonzero(g[:, None, :], np.ones((n, 1), bool))
-    Uc, vc = C, _nonzero(C, mask)
-    U1, v1 = np.concatenate([Ug, Uc], axis=1), np.concatenate([vg, vc], axis=1)
-    goal_ok = _cone(U1, v1).feasible
-    out = np.zeros((n, 2))
-    ok = np.flatnonzero(goal_ok)
-    if ok.size:
-        out[ok] = _directions(U1[ok], v1[ok], alpha, method)
-    drop = np.flatnonzero(~goal_ok)
-    stopped = np.zeros(n, bool)
-    if drop.size:
-        Un, vn = N[drop], _nonzero(N[drop], nmask[drop])
-        U2 = np.concatenate([Uc[drop], Un], axis=1)
-        v2 = np.concatenate([vc[drop], vn], axis=1)
-        if method == "paper":
-            u2 = _paper(U2, v2, alpha)
-        else:
-            u2 = _goal_closest(
-                np.concatenate([Ug[drop], U2], axis=1),
-                np.concatenate([vg[drop], v2], axis=1),
-            )
-        bad = np.isnan(u2[:, 0])
-        u2[bad] = 0.0
-        out[drop] = u2 + 0.0
-        stopped[drop] = bad
-    return out, ~goal_ok, stopped
+    # masked-out entries may be non-finite (ignored): zero them for the kernel
+    if not np.isfinite(C).all():
+        C = np.where(mask[..., None], C, 0.0)
+    if not np.isfinite(N).all():
+        N = np.where(nmask[..., None], N, 0.0)
+    return _compose(g, C, mask, N, nmask, alpha, method)
+
+
+def _compose(g, C, mask, N, nmask, alpha: float, method: str):
+    """:func:`compose_directions` on trusted arrays (the simulator's entry).
+
+    ``g`` (n, 2), ``C`` (n, P, 2), ``mask`` (n, P), ``N`` (n, Q, 2), ``nmask``
+    (n, Q): float and bool arrays of those shapes, finite, checked by the
+    caller.  The angles and unit vectors of all the vectors are computed
+    once; the cone of the goal with the constraints decides feasibility and
+    gives Algorithm 1's direction for the robots that keep the goal; one
+    more cone (the constraints and obstacle half-planes) serves the robots
+    whose goal is dropped, and for ``goal_closest`` every robot (with the
+    obstacle half-planes masked out where the goal is kept).  Each row of
+    each cone is the same floating-point computation as in the separate
+    calls of the literal form (:func:`_cone` is row-wise, and trailing
+    masked-out columns change nothing), so the results are identical.
+    """
+    n, P = mask.shape
+    Q = nmask.shape[1]
+    U = np.empty((n, 1 + P + Q, 2))
+    U[:, 0] = g
+    U[:, 1 : 1 + P] = C
+    U[:, 1 + P :] = N
+    nz = (U[..., 0] != 0) | (U[..., 1] != 0)
+    valid = nz.copy()
+    valid[:, 1 : 1 + P] &= mask
+    valid[:, 1 + P :] &= nmask
+    ang = np.arctan2(U[..., 1], U[..., 0])
+    W = _unit(U, nz)[0]
+    c1 = _cone_pre(ang[:, : 1 + P], W[:, : 1 + P], valid[:, : 1 + P])
+    goal_ok = c1.feasible
+    drop = ~goal_ok
+    if method == "paper":
+        out = _paper_of(c1, alpha) + 0.0
+        stopped = np.zeros(n, bool)
+        if drop.any():
+            d = np.flatnonzero(drop)
+            c2 = _cone_pre(ang[d, 1:], W[d, 1:], valid[d, 1:])
+            u2 = _paper_of(c2, alpha)
+            bad = np.isnan(u2[:, 0])
+            u2[bad] = 0.0
+            out[d] = u2 + 0.0
+            stopped[d] = bad
+        return out, drop, stopped
+    v2 = valid[:, 1:]
+    if Q:
+        v2 = v2.copy()
+        v2[goal_ok, P:] = False  # the goal is kept: no obstacle half-planes
+    c2 = _cone_pre(ang[:, 1:], W[:, 1:], v2, line=True)
+    u = _goal_closest_of(W[:, 0], valid[:, 0], U[:, 1:], v2, c2)
+    stopped = drop & np.isnan(u[:, 0])
+    u[stopped] = 0.0
+    return u + 0.0, drop, stopped
 
 
 def compose_direction(

@@ -454,6 +454,24 @@ def los_constraint_pairs(world: World, qi, qj, margin: float):
     return link, obst, clear, (1.0 - s)[:, None] * n, s[:, None] * n
 
 
+def _los_pairs_disks(a: np.ndarray, b: np.ndarray, C: np.ndarray, R: np.ndarray, m):
+    """Disk part of :func:`los_constraint_pairs` on trusted arrays.
+
+    The simulator's entry: links ``a``-``b`` (K, 2), disks ``C`` (M, 2),
+    ``R`` (M,), margin ``m`` (float).
+    Every (link, disk) pair is measured (no :func:`topo._segments.near_pairs`
+    prefilter, which is sound, so the pairs kept are the same) with the same
+    formulas; returns ``link, disk, clearance, v_i, v_j`` in (link, disk)
+    order, ``disk`` indexing ``C``.
+    """
+    clear = segment_point_distance(a[:, None], b[:, None], C[None]) - R[None]
+    rows, cols = np.nonzero(clear <= m)
+    A, B, Cc = a[rows], b[rows], C[cols]
+    s = closest_parameter(A, B, Cc)
+    n = _normal(A + s[:, None] * (B - A), Cc, A, B)
+    return rows, cols, clear[rows, cols], (1.0 - s)[:, None] * n, s[:, None] * n
+
+
 def los_constraint(world: World, qi, qj, margin: float):
     """Margin-mode LOS constraint for the nearest obstacle: ``(active, v_i, v_j, obstacle)``.
 

@@ -127,6 +127,10 @@ class Controller:
         self.rho_max = float(scenario.rho_max)
         self.goals = np.array(scenario.goals, dtype=float)
         self.links = scenario.link_array
+        self._l0 = np.ascontiguousarray(self.links[:, 0])
+        self._l1 = np.ascontiguousarray(self.links[:, 1])
+        self._centers = self.world.disk_centers
+        self._radii = self.world.disk_radii
         self.n = len(self.goals)
         self.field = GoalField(self.world, self.goals, scenario.robot_k)
         self._incidence()
@@ -166,8 +170,10 @@ class Controller:
         self.ticks = 0
         self._robot_clear = None
         self._no_normals = None
+        self._near_none = False
         z = np.zeros((0, 2))
         self._rows = (np.zeros(0, int), z, z.copy())
+        self._ends = None
 
     # ------------------------------------------------------------- pieces
     def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
@@ -205,38 +211,42 @@ class Controller:
             return active, np.zeros(0, int), z, z.copy()
         if self.mode == "margin":
             c = self.control
-            # range: only links that may be within the margin are passed on
+            # range (exactly analysis.range_constraint: active when d >=
+            # rho_max - margin, v_i = q_j - q_i, v_j = q_i - q_j); ``dist``,
+            # when given, is the links' exact length at P
             if dist is None:
                 e = qj - qi
                 dist = np.hypot(e[:, 0], e[:, 1])
-            rows = np.flatnonzero(~(dist < self.rho_max - c.range_margin - _SLACK))
-            z = np.zeros((0, 2))
-            ri = rj = li = lj = z
-            if rows.size:
-                ar, ri, rj = pot.range_constraint(
-                    qi[rows], qj[rows], self.rho_max, c.range_margin
-                )
-                ar = np.asarray(ar, bool).reshape(-1)
-                rows, ri, rj = (
-                    rows[ar],
-                    np.reshape(ri, (-1, 2))[ar],
-                    np.reshape(rj, (-1, 2))[ar],
-                )
+            rows = np.flatnonzero(dist >= self.rho_max - float(c.range_margin))
+            ri, rj = qj[rows] - qi[rows], qi[rows] - qj[rows]
             # LOS: only links whose clearance may be within the margin (no
-            # (link, obstacle) pair is nearer than the link's clearance)
+            # (link, obstacle) pair is nearer than the link's clearance); the
+            # pairs of analysis.los_constraint_pairs
             if clear is None:
                 clear = link_clearance(self.world, qi, qj)
             near = np.flatnonzero(~(clear > c.los_margin + _SLACK))
-            lk = np.zeros(0, int)
             if near.size:
-                lk, _, _, li, lj = pot.los_constraint_pairs(
-                    self.world, qi[near], qj[near], c.los_margin
+                from ..potentials import _los_pairs_disks
+
+                lk, _, _, li, lj = _los_pairs_disks(
+                    qi[near],
+                    qj[near],
+                    self._centers,
+                    self._radii,
+                    float(c.los_margin),
                 )
                 lk = near[lk]
+                active[lk, 1] = True
+                active[rows, 0] = True
+                link = np.concatenate([rows, lk])
+                return (
+                    active,
+                    link,
+                    np.concatenate([ri, li]),
+                    np.concatenate([rj, lj]),
+                )
             active[rows, 0] = True
-            active[lk, 1] = True
-            link = np.concatenate([rows, lk])
-            return active, link, np.concatenate([ri, li]), np.concatenate([rj, lj])
+            return active, rows, ri, rj
         has_los = np.atleast_1d(line_of_sight(self.world, qi, qj))
         now = pot.occlusion_line(qi, qj)
         self._ol_point = np.where(has_los[:, None], now.point, self._ol_point)
@@ -270,6 +280,32 @@ class Controller:
         """Scatter constraint rows into per-robot stacks (n, P, 2), (n, P)."""
         robot = np.concatenate([self.links[link, 0], self.links[link, 1]])
         return _scatter(robot, np.concatenate([vi, vj]), self.n)
+
+    def _busy_stack(self, link, vi, vj):
+        """:meth:`_stack` for the robots with a constraint only.
+
+        Returns ``busy`` (B,) (the robots, ascending) and their rows of the
+        stacks, ``C`` (B, P, 2) and ``M`` (B, P): the same rows and columns
+        as ``_stack(...)[0][busy]``.  Also keeps ``robot`` and ``vec`` (the
+        (link, end) rows, i's then j's) for :meth:`own_infeasible`.
+        """
+        robot = np.concatenate([self._l0[link], self._l1[link]])
+        vec = np.concatenate([vi, vj])
+        self._ends = (robot, vec)
+        count = np.bincount(robot, minlength=self.n)
+        busy = np.flatnonzero(count)
+        order = np.argsort(robot, kind="stable")
+        group = robot[order]
+        start = np.cumsum(count) - count
+        rank = np.arange(len(group)) - start[group]
+        compact = np.cumsum(count > 0) - 1
+        row = compact[group]
+        width = int(count.max())
+        C = np.zeros((len(busy), width, 2))
+        M = np.zeros((len(busy), width), bool)
+        C[row, rank] = vec[order]
+        M[row, rank] = True
+        return busy, C, M
 
     def own_infeasible(self, robots) -> np.ndarray:
         """Per link and end: the goal with the link's own constraints infeasible.
@@ -319,27 +355,35 @@ class Controller:
         sel = np.asarray(robots, bool).reshape(self.n)
         L = len(self.links)
         out = np.zeros((L, 2), bool)
-        link, vi, vj = self._rows
+        link = self._rows[0]
         if not len(link) or not sel.any():
             return out
-        lk = np.concatenate([link, link])
-        end = np.repeat([0, 1], len(link))
-        vec = np.concatenate([vi, vj])
-        keep = sel[self.links[lk, end]]
+        if self._ends is None:
+            self._ends = (
+                np.concatenate([self._l0[link], self._l1[link]]),
+                np.concatenate(self._rows[1:]),
+            )
+        robot, vec = self._ends  # the (link, end) rows: i's then j's
+        keep = sel[robot]
         if not keep.any():
             return out
-        key = 2 * lk[keep] + end[keep]  # flat index into (L, 2)
+        K = len(link)
+        kk = np.flatnonzero(keep)
+        # flat index into (L, 2): 2 link + end
+        key = 2 * np.concatenate([link, link])[kk] + (kk >= K)
         rows, inv = np.unique(key, return_inverse=True)
-        C, M = _scatter(inv.reshape(-1), vec[keep], len(rows))
-        G = self.goal_directions[self.links.reshape(-1)[rows]]
-        from ..direction import feasible_directions
+        C, M = _scatter(inv.reshape(-1), vec[kk], len(rows))
+        from ..direction import _directions, _nonzero
 
-        u = feasible_directions(
-            np.concatenate([G[:, None], C], axis=1),
-            np.concatenate([np.ones((len(rows), 1), bool), M], axis=1),
-            alpha=self.control.alpha,
-            method="paper",
-        )
+        m = len(rows)
+        V = np.empty((m, 1 + C.shape[1], 2))
+        V[:, 0] = self.goal_directions[self.links.reshape(-1)[rows]]
+        V[:, 1:] = C
+        mask = np.empty((m, 1 + C.shape[1]), bool)
+        mask[:, 0] = True
+        mask[:, 1:] = M
+        alpha = float(self.control.alpha)
+        u = _directions(V, _nonzero(V, mask), alpha, "paper")
         out.reshape(-1)[rows[np.isnan(u[:, 0])]] = True
         return out
 
@@ -352,6 +396,7 @@ class Controller:
         margin = max(c.los_margin, c.max_speed * self._dt)
         rc = self._robot_clear
         near = np.arange(self.n) if rc is None else np.flatnonzero(~(rc > margin))
+        self._near_none = near.size == 0
         if near.size == 0:
             if self._no_normals is None:
                 M = self.world.n_obstacles
@@ -399,9 +444,10 @@ class Controller:
         self.at_goal = speed == 0
         active, link, vi, vj = self._constraints(P, clear, dist)
         self._rows = (link, vi, vj)
+        self._ends = None
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
-            from ..direction import compose_directions
+            from ..direction import _compose
 
             # robots without an active link constraint follow their goal
             # (the composition of the goal alone is the unit goal): only the
@@ -410,17 +456,16 @@ class Controller:
             dropped = np.zeros(self.n, bool)
             stopped = np.zeros(self.n, bool)
             if len(link):
-                C, M = self._stack(link, vi, vj)
-                busy = np.flatnonzero(np.any(M, axis=1))
-            if len(link) and busy.size:
-                U[busy], dropped[busy], stopped[busy] = compose_directions(
-                    G[busy],
-                    C[busy],
-                    M[busy],
-                    alpha=self.control.alpha,
-                    method=self.method,
-                    obstacle_normals=N[busy],
-                    obstacle_mask=nmask[busy],
+                busy, C, M = self._busy_stack(link, vi, vj)
+                if self._near_none:
+                    # no robot near an obstacle: no half-plane columns (the
+                    # same rows as with all of them masked out)
+                    Nb = np.zeros((len(busy), 0, 2))
+                    nb = np.zeros((len(busy), 0), bool)
+                else:
+                    Nb, nb = N[busy], nmask[busy]
+                U[busy], dropped[busy], stopped[busy] = _compose(
+                    G[busy], C, M, Nb, nb, float(self.control.alpha), self.method
                 )
             nrm = np.hypot(U[:, 0], U[:, 1])
             U = np.where(
