@@ -222,49 +222,52 @@ def derivs(
     """Precise ``(log beta | None, grad log beta, hess log beta | None, free, extra)``.
 
     ``extra`` is None, or with ``scale`` the pair ``(clearance (N,), sum of
-    |grad log beta_j| (N,))`` (the certificate's rounding scale).
+    |grad log beta_j| (N,))`` (the certificate's rounding scale).  Call it
+    under ``np.errstate(divide="ignore", invalid="ignore")`` (as
+    :func:`evaluate` does).
     """
     n = len(q)
     d0 = np.hypot(q[:, 0], q[:, 1])
     b0 = (geo.R0 - d0) * (geo.R0 + d0)
     ok = b0 > 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lb = np.log(np.abs(b0)) if logs else None
-        w0 = 2.0 / b0
-        g = q * (-w0)[:, None]
-        h = None
+    lb = np.log(np.abs(b0)) if logs else None
+    w0 = 2.0 / b0
+    g = q * (-w0)[:, None]
+    h = None
+    if hess:
+        h = np.empty((n, 2, 2))
+        ww = w0 * w0
+        h[:, 0, 0] = -w0 - ww * q[:, 0] ** 2
+        h[:, 1, 1] = -w0 - ww * q[:, 1] ** 2
+        h[:, 0, 1] = -ww * q[:, 0] * q[:, 1]
+    if scale:
+        clear = geo.R0 - d0
+        tabs = w0 * d0
+    for s in range(0, n if len(geo.radii) else 0, CHUNK):
+        e = min(n, s + CHUNK)
+        dx = q[s:e, 0, None] - geo.cc[None, :, 0]
+        dy = q[s:e, 1, None] - geo.cc[None, :, 1]
+        dj = np.sqrt(dx * dx + dy * dy)
+        dmr = dj - geo.radii
+        bj = dmr * (dj + geo.radii)  # > 0 exactly where dmr > 0
+        dmin = dmr.min(axis=1)
+        ok[s:e] &= dmin > 0
+        if logs:
+            lb[s:e] += np.log(np.abs(bj)).sum(axis=1)
+        w = 2.0 / bj
+        wx, wy = w * dx, w * dy
+        g[s:e, 0] += wx.sum(axis=1)
+        g[s:e, 1] += wy.sum(axis=1)
         if hess:
-            h = np.zeros((n, 2, 2))
-            ww = w0 * w0
-            h[:, 0, 0] = -w0 - ww * q[:, 0] ** 2
-            h[:, 1, 1] = -w0 - ww * q[:, 1] ** 2
-            h[:, 0, 1] = -ww * q[:, 0] * q[:, 1]
+            ws = w.sum(axis=1)
+            h[s:e, 0, 0] += ws - (wx * wx).sum(axis=1)
+            h[s:e, 1, 1] += ws - (wy * wy).sum(axis=1)
+            h[s:e, 0, 1] -= (wx * wy).sum(axis=1)
         if scale:
-            clear = geo.R0 - d0
-            tabs = w0 * d0
-        for s in range(0, n if len(geo.radii) else 0, CHUNK):
-            e = min(n, s + CHUNK)
-            dx = q[s:e, 0, None] - geo.cc[None, :, 0]
-            dy = q[s:e, 1, None] - geo.cc[None, :, 1]
-            dj = np.sqrt(dx * dx + dy * dy)
-            bj = (dj - geo.radii) * (dj + geo.radii)
-            ok[s:e] &= bj.min(axis=1) > 0
-            if logs:
-                lb[s:e] += np.log(np.abs(bj)).sum(axis=1)
-            w = 2.0 / bj
-            wx, wy = w * dx, w * dy
-            g[s:e, 0] += wx.sum(axis=1)
-            g[s:e, 1] += wy.sum(axis=1)
-            if hess:
-                ws = w.sum(axis=1)
-                h[s:e, 0, 0] += ws - (wx * wx).sum(axis=1)
-                h[s:e, 1, 1] += ws - (wy * wy).sum(axis=1)
-                h[s:e, 0, 1] -= (wx * wy).sum(axis=1)
-            if scale:
-                clear[s:e] = np.minimum(clear[s:e], (dj - geo.radii).min(axis=1))
-                tabs[s:e] += (w * dj).sum(axis=1)
-        if hess:
-            h[:, 1, 0] = h[:, 0, 1]
+            np.minimum(clear[s:e], dmin, out=clear[s:e])
+            tabs[s:e] += (w * dj).sum(axis=1)
+    if hess:
+        h[:, 1, 0] = h[:, 0, 1]
     return lb, g, h, ok, ((clear, tabs) if scale else None)
 
 
@@ -338,12 +341,12 @@ def evaluate(
         free space.
     """
     hess = order >= 2
-    lb, gb, hb, ok, extra = derivs(geo, q, hess, logs=value, scale=scale)
-    d = q - gc
-    kc = _col(k)
-    gam = d[:, 0] ** 2 + d[:, 1] ** 2
     lg = psi = clear = tabs = None
     with np.errstate(divide="ignore", invalid="ignore"):
+        lb, gb, hb, ok, extra = derivs(geo, q, hess, logs=value, scale=scale)
+        d = q - gc
+        kc = _col(k)
+        gam = d[:, 0] ** 2 + d[:, 1] ** 2
         if value:
             lg = np.log(gam)
             psi = k * lg - lb

@@ -21,6 +21,7 @@ from navfn import (
 )
 from topo import Disk, SphereWorld
 
+from ..strategies import worlds_with_goals
 from ._mp_oracle import mp_psi
 from ._random_worlds import random_free_points, random_world
 
@@ -86,6 +87,7 @@ def check_against_oracles(nf, n=110, extra=None):
     return pts
 
 
+@pytest.mark.slow
 @given(
     seed=st.integers(0, 100_000),
     m=st.integers(1, 4),
@@ -105,20 +107,20 @@ def test_matches_dense_newton_on_random_worlds(seed, m, k):
         assert p.kind == want
 
 
-@given(seed=st.integers(0, 100_000), m=st.integers(0, 10), k=st.floats(0.5, 1000.0))
+@given(worlds_with_goals(n=1, max_obstacles=10, margin=0.01), st.floats(0.5, 1000.0))
 @settings(max_examples=25)
-def test_poincare_hopf_and_structure(seed, m, k):
-    w = random_world(seed, m, rmin=0.3, rmax=1.5)
-    goal = random_free_points(w, 1, seed + 1, margin=0.1)[0]
-    nf = NavigationFunction(w, goal, k)
+def test_poincare_hopf_and_structure(wgk, k):
+    w, goals, _ = wgk
+    m = w.n_obstacles
+    nf = NavigationFunction(w, goals[0], k)
     res = find_critical_points(nf)
     assert res.certified
     pts = res.points
     assert index_sum(pts) == 1 - m
     assert res.index_sum == 1 - m
-    # every obstacle has at least one saddle belonging to it
-    saddles = [p for p in pts if p.kind == "saddle"]
-    assert sorted({p.obstacle for p in saddles}) == list(range(m))
+    # (that every obstacle owns a saddle is no theorem below k_bound: the
+    # strategies found a goal between two disks at k = 1 where it fails)
+    assert sum(p.kind == "saddle" for p in pts) >= m
     for p in pts[1:]:
         assert isinstance(p, CriticalPoint)
         assert w.contains(p.position)

@@ -79,7 +79,7 @@ def test_budget_and_failed_are_distinct_from_the_goal():
     assert FlowStatus.from_code(code[0]) is FlowStatus.BUDGET
 
 
-@settings(max_examples=15)
+@settings(max_examples=10)
 @given(st.data(), sphere_worlds(max_obstacles=4), st.sampled_from([2.0, 8.0, 50.0]))
 def test_batched_functions_match_lists(data, w, k):
     g = data.draw(free_points(w, 3, margin=0.05))

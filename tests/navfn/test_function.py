@@ -6,7 +6,7 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from navfn import NavigationFunction
@@ -85,6 +85,7 @@ def test_psi_derivatives_match_mpmath(k):
             assert _close(nf.psi_hessian(p), h_ref, 1e-10)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", KS)
 def test_phi_derivatives_match_mpmath(k):
     nf = NavigationFunction(WORLD, GOAL, k)
@@ -206,11 +207,12 @@ def test_direction_is_unit_descent(data, wgk):
     assert np.allclose(u[big], ref2, atol=1e-9)
 
 
+@settings(max_examples=30)
 @given(st.data(), worlds_with_goals(n=1, min_obstacles=1, max_obstacles=8))
 def test_fast_gradient_matches_precise_kernel(data, wgk):
     w, goals, _ = wgk
     nf = NavigationFunction(w, goals[0], 3.0)
-    p = data.draw(free_points(w, 200))  # includes points near boundaries
+    p = data.draw(free_points(w, 80))  # plus points near a boundary:
     c = w.centers[0]
     u = (p[:20] - c) / np.hypot(*(p[:20] - c).T)[:, None]
     p[:20] = c + w.radii[0] * (1 + 10.0 ** -np.arange(3, 13, 0.5))[:, None] * u

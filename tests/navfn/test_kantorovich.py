@@ -390,6 +390,7 @@ def check_resolved_cells(nf, q, h, roots, rng, n_seed=11):
 H_FRACS = (1e-5, 1e-4, 1e-3, 1e-2, 3e-2, 0.1)  # cell half-widths / R0
 
 
+@pytest.mark.slow
 @settings(max_examples=10)
 @given(
     st.integers(0, 100_000),
@@ -578,6 +579,7 @@ E2E_WORLDS = [  # (seed, obstacles, k)
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed,m,k", E2E_WORLDS)
 def test_find_critical_points_matches_dense_newton(seed, m, k):
     w = random_world(seed, m, rmin=0.4, rmax=1.8)

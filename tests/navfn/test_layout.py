@@ -74,3 +74,17 @@ def test_no_import_circles():
         visit(m, [])
     # the value type depends on nothing above its kernel
     assert graph["navfn.function"] <= {"navfn._kernels"}
+
+
+def test_public_names_of_the_contract():
+    # the names the analysis package codes against (contracts of issue 8)
+    names = (
+        "NavigationFunction NavigationFunctions FlowStatus FlowResult trace_flows "
+        "trace_separatrices flow_path flow_paths stable_manifold separatrices "
+        "separatrices_many crosses_separatrix validity ValidityResult "
+        "critical_points find_critical_points CriticalPoint k_bound "
+        "valid_k_intervals k_transitions auto_k auto_function KScan KTransition"
+    ).split()
+    assert set(names) <= set(navfn.__all__)
+    assert len(set(navfn.__all__)) == len(navfn.__all__)
+    assert all(hasattr(navfn, n) for n in navfn.__all__)

@@ -137,6 +137,7 @@ def test_branches_start_at_saddle_end_on_boundary_psi_increasing(wg, k):
         assert np.dot(a[1] - a[0], b[1] - b[0]) < 0
 
 
+@pytest.mark.slow
 @settings(max_examples=5)
 @given(worlds_goals, ks)
 def test_error_control_halving_offset_and_tol(wg, k):

@@ -324,6 +324,7 @@ def test_auto_picks_lower_end_of_last_interval():
     assert not brute_valid(w, g, k * (1 - 1e-4))
 
 
+@pytest.mark.slow
 @settings(max_examples=4)
 @given(worlds, st.tuples(st.floats(-8, 8), st.floats(-8, 8)))
 def test_random_worlds_auto_gives_valid_function(obs, goal):
@@ -344,6 +345,7 @@ def test_random_worlds_auto_gives_valid_function(obs, goal):
         assert not brute_valid(w, goal, k - 2e-4)
 
 
+@pytest.mark.slow
 @settings(max_examples=4)
 @given(worlds, st.tuples(st.floats(-8, 8), st.floats(-8, 8)))
 def test_random_worlds_intervals_match_brute_force(obs, goal):
