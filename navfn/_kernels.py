@@ -1,4 +1,4 @@
-"""The psi kernel of :class:`navfn.NavigationFunction` and friends (private).
+"""The one psi kernel behind every navfn evaluation (private).
 
 psi and its derivatives for a batch of points ``q`` (N, 2) given in
 coordinates centred on the workspace centre ``c0``, plus the stable softplus.
@@ -7,6 +7,20 @@ centred obstacle centres, radii and the precomputed arrays of the fast
 forms), the points, the goal (centred; (2,) or one per row (N, 2)) and ``k``
 (a scalar or one per row (N,)).  Rows are processed in blocks of
 :data:`CHUNK` so that the (rows, M) temporaries stay in cache.
+
+* :func:`evaluate` -- psi, its gradient and Hessian up to an order (the
+  difference form), with the certificate's clearance and rounding scale;
+  :func:`psi`, :func:`psi_gradient` (also the fast expanded form),
+  :func:`psi_hessian`, :func:`direction` and the phi helpers are views of it.
+* :func:`newton` / :func:`newton_step` -- the one Newton iteration on
+  ``grad psi = 0`` (used by the certificate, the tracers and the k-scan).
+* :func:`clearance`, :func:`project` -- the nearest boundary.
+* :class:`Psi` / :func:`psi_of` -- one function's record (geometry, goal,
+  ``k``) for the certificate.
+
+Users: :class:`navfn.NavigationFunction`, :class:`navfn.NavigationFunctions`,
+``navfn._tracer`` (flows and stable manifolds), ``navfn._certify`` and
+``navfn._continuation`` (the k-scan).
 """
 
 from __future__ import annotations
@@ -280,9 +294,18 @@ def psi(geo: Geometry, q: np.ndarray, gc, k) -> np.ndarray:
     return np.where(stat > 0, out, np.where(stat == 0, np.inf, np.nan))
 
 
-def psi_gradient(geo: Geometry, q: np.ndarray, gc, k) -> np.ndarray:
-    """Fast ``grad psi`` (N, 2); NaN at the goal and outside open free space."""
-    gb, ok = grad_log_beta(geo, q)
+def psi_gradient(geo: Geometry, q: np.ndarray, gc, k, fast: bool = True) -> np.ndarray:
+    """``grad psi`` (N, 2); NaN at the goal and outside open free space.
+
+    ``fast``: the expanded form of :func:`grad_log_beta` (matrix products;
+    fastest for many rows), else the difference form of :func:`derivs`
+    (fewer numpy calls: faster for small batches).  They agree to rounding.
+    """
+    if fast:
+        gb, ok = grad_log_beta(geo, q)
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            _, gb, _, ok, _ = derivs(geo, q, False, logs=False)
     d = q - gc
     gam = d[:, 0] ** 2 + d[:, 1] ** 2
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -31,6 +31,8 @@ __all__ = [
 ]
 
 TOL_FACTOR = 0.01
+#: Rows x obstacles below which the field uses the difference form of grad psi.
+SMALL_BATCH = 1500
 
 #: End reasons of a traced curve, by code.
 END_REASONS = {
@@ -191,7 +193,8 @@ def trace(
         t_max = 100.0 * scale
 
     def field(t, y, goal, k):
-        g = _k.psi_gradient(geo, y, goal, k)
+        # the difference form is faster for small batches
+        g = _k.psi_gradient(geo, y, goal, k, fast=len(y) * geo.m >= SMALL_BATCH)
         nrm = np.hypot(g[:, 0], g[:, 1])
         with np.errstate(invalid="ignore", divide="ignore"):
             out = g * (sign / nrm)[:, None]
