@@ -163,6 +163,60 @@ class _Cone(NamedTuple):
     line: np.ndarray  # (n,) two gaps >= pi: every vector on one line (both ways)
 
 
+#: Batches of at most this many vectors take :func:`_cone_core_small`.
+_SMALL = 64
+_FEASIBLE_GAP = np.pi - ANGLE_TOL
+
+
+def _cone_core_small(ang: np.ndarray, valid: np.ndarray, line: bool = False):
+    """:func:`_cone_core` row by row in Python floats, for small batches.
+
+    The same operations on the same float64 values (sorting, one
+    subtraction per gap, the first largest gap, the first valid column at
+    an angle), so the same results; a Python loop costs less than the
+    numpy calls on a few dozen numbers.
+    """
+    n, P = valid.shape
+    two_pi, lim = _TWO_PI, _FEASIBLE_GAP
+    count, feasible, ia, ib, width, two = [], [], [], [], [], []
+    for a, v in zip(ang.tolist(), valid.tolist(), strict=True):
+        xs = sorted([x for x, ok in zip(a, v, strict=True) if ok])
+        c = len(xs)
+        if c:
+            ext = xs + [xs[0] + two_pi] * (P - c + 1)
+        else:
+            ext = [0.0] + [two_pi] * P
+        gaps = [ext[i + 1] - ext[i] for i in range(P)]
+        g = max(gaps)
+        k = gaps.index(g)  # the first largest gap (as numpy.argmax)
+        tb, ta = ext[k], ext[k + 1 if k + 1 < c else 0]
+        ja = jb = 0
+        for j in range(P):
+            if v[j] and a[j] == ta:
+                ja = j
+                break
+        for j in range(P):
+            if v[j] and a[j] == tb:
+                jb = j
+                break
+        count.append(c)
+        feasible.append(c == 0 or g >= lim)
+        ia.append(ja)
+        ib.append(jb)
+        width.append(two_pi - g if c >= 1 else 0.0)
+        if line:
+            gaps[k] = -np.inf
+            two.append(c >= 2 and max(gaps) >= lim)
+    return (
+        np.array(count, np.intp).reshape(n),
+        np.array(feasible, bool).reshape(n),
+        np.array(ia, np.intp).reshape(n),
+        np.array(ib, np.intp).reshape(n),
+        np.array(width, float).reshape(n),
+        np.array(two, bool).reshape(n) if line else None,
+    )
+
+
 def _cone_core(ang: np.ndarray, valid: np.ndarray, line: bool = False):
     """The angular part of :func:`_cone` on precomputed angles ``ang`` (n, P).
 
@@ -172,6 +226,8 @@ def _cone_core(ang: np.ndarray, valid: np.ndarray, line: bool = False):
     columns), so callers may batch rows and pad with invalid columns.
     """
     n, P = valid.shape
+    if n * P <= _SMALL:
+        return _cone_core_small(ang, valid, line)
     rows = np.arange(n)
     count = np.count_nonzero(valid, axis=1)
     full = bool(valid.all())

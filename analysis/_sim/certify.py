@@ -60,7 +60,11 @@ class StepCheck:
 def _filter(p0, p1, links, rho, dist0, clear0) -> np.ndarray:
     """Links the cheap bound cannot clear, (L,) bool."""
     d = p1 - p0
-    step = np.hypot(d[:, 0], d[:, 1])
+    return _filter_of(d, np.hypot(d[:, 0], d[:, 1]), links, rho, dist0, clear0)
+
+
+def _filter_of(d, step, links, rho, dist0, clear0) -> np.ndarray:
+    """:func:`_filter` from the steps ``d = p1 - p0`` and their lengths."""
     i, j = links[:, 0], links[:, 1]
     w = d[j] - d[i]
     grow = np.hypot(w[:, 0], w[:, 1])

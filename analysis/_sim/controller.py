@@ -178,8 +178,11 @@ class Controller:
     # ------------------------------------------------------------- pieces
     def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
         """Speed bound of each robot (see the module docstring), (n,)."""
+        return self._speeds(np.hypot(*(positions - self.goals).T), dt)
+
+    def _speeds(self, d: np.ndarray, dt: float) -> np.ndarray:
+        """:meth:`speeds` from the distances ``d`` to the goals."""
         c = self.control
-        d = np.hypot(*(positions - self.goals).T)
         s = np.minimum(
             c.max_speed, np.minimum(c.max_speed * d / (2 * c.goal_tolerance), d / dt)
         )
@@ -217,14 +220,14 @@ class Controller:
             if dist is None:
                 e = qj - qi
                 dist = np.hypot(e[:, 0], e[:, 1])
-            rows = np.flatnonzero(dist >= self.rho_max - float(c.range_margin))
+            rows = (dist >= self.rho_max - float(c.range_margin)).nonzero()[0]
             ri, rj = qj[rows] - qi[rows], qi[rows] - qj[rows]
             # LOS: only links whose clearance may be within the margin (no
             # (link, obstacle) pair is nearer than the link's clearance); the
             # pairs of analysis.los_constraint_pairs
             if clear is None:
                 clear = link_clearance(self.world, qi, qj)
-            near = np.flatnonzero(~(clear > c.los_margin + _SLACK))
+            near = (~(clear > c.los_margin + _SLACK)).nonzero()[0]
             if near.size:
                 from ..potentials import _los_pairs_disks
 
@@ -293,7 +296,7 @@ class Controller:
         vec = np.concatenate([vi, vj])
         self._ends = (robot, vec)
         count = np.bincount(robot, minlength=self.n)
-        busy = np.flatnonzero(count)
+        busy = count.nonzero()[0]
         order = np.argsort(robot, kind="stable")
         group = robot[order]
         start = np.cumsum(count) - count
@@ -368,7 +371,7 @@ class Controller:
         if not keep.any():
             return out
         K = len(link)
-        kk = np.flatnonzero(keep)
+        kk = keep.nonzero()[0]
         # flat index into (L, 2): 2 link + end
         key = 2 * np.concatenate([link, link])[kk] + (kk >= K)
         rows, inv = np.unique(key, return_inverse=True)
@@ -395,7 +398,7 @@ class Controller:
         c = self.control
         margin = max(c.los_margin, c.max_speed * self._dt)
         rc = self._robot_clear
-        near = np.arange(self.n) if rc is None else np.flatnonzero(~(rc > margin))
+        near = np.arange(self.n) if rc is None else (~(rc > margin)).nonzero()[0]
         self._near_none = near.size == 0
         if near.size == 0:
             if self._no_normals is None:
@@ -430,17 +433,24 @@ class Controller:
         return self._step(positions, dt)
 
     def _step(
-        self, positions, dt: float, clear=None, robot_clear=None, dist=None
+        self, positions, dt: float, clear=None, robot_clear=None, dist=None, d_goal=None
     ) -> np.ndarray:
-        """:meth:`step`, with the link and robot clearances at ``positions``
-        when the caller has them (the simulator does)."""
+        """:meth:`step`, with what the caller already has at ``positions``.
+
+        The simulator passes the link clearances ``clear`` (exact), the
+        robot clearances ``robot_clear`` (lower bounds), the exact link
+        lengths ``dist`` and the distances to the goals ``d_goal``
+        (``hypot(*(positions - goals).T)``).
+        """
         P = np.asarray(positions, dtype=float).reshape(self.n, 2)
         self._dt = float(dt)
         self._robot_clear = robot_clear
         G = self.field.direction(P)
         if not np.isfinite(G).all():  # only outside open free space
             G = np.nan_to_num(G)
-        speed = self.speeds(P, dt)
+        if d_goal is None:
+            d_goal = np.hypot(*(P - self.goals).T)
+        speed = self._speeds(d_goal, dt)
         self.at_goal = speed == 0
         active, link, vi, vj = self._constraints(P, clear, dist)
         self._rows = (link, vi, vj)

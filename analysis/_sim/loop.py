@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 
 from topo import PathError, SwarmlinkError, line_of_sight, same_side_links
 
-from .certify import shorten_step
+from .certify import _filter_of, shorten_step
 from .controller import Controller
 from .result import Event, SimulationResult
 
@@ -72,6 +72,7 @@ class _LinkTracker:
         self.nearest = np.zeros(L, int)
         self.others = np.full(L, np.inf)
         self.clear = np.full(L, np.inf)
+        self._ck = None  # centres and radii of the nearest obstacles
         if w.n_obstacles:
             self._full(P, np.arange(L))
         self._finish(P)
@@ -87,44 +88,51 @@ class _LinkTracker:
         k = np.argmin(d, axis=1)
         r = np.arange(len(rows))
         self.nearest[rows] = k
+        self._ck = None
         self.clear[rows] = d[r, k]
         if d.shape[1] > 1:
             d[r, k] = np.inf
             self.others[rows] = d.min(axis=1)
 
-    def _finish(self, P: np.ndarray) -> None:
+    def _finish(self, P: np.ndarray, a=None, b=None) -> None:
         ctl = self.ctl
-        links = ctl.links
-        a, b = P[links[:, 0]], P[links[:, 1]]
+        if a is None:
+            a, b = P[ctl._l0], P[ctl._l1]
         e = b - a
         self.dist = np.hypot(e[:, 0], e[:, 1])
         holds = (self.dist <= ctl.rho_max) & (self.clear >= 0)
-        tiny = np.flatnonzero(
+        tiny = (
             np.abs(self.clear) <= 1e-9 * (1.0 + ctl.world.boundary.radius)
-        )
+        ).nonzero()[0]
         if tiny.size:
             los = np.atleast_1d(line_of_sight(ctl.world, a[tiny], b[tiny]))
             holds[tiny] = (self.dist[tiny] <= ctl.rho_max) & los
         self.holds = holds
 
-    def update(self, P0: np.ndarray, P1: np.ndarray) -> None:
+    def update(self, P0: np.ndarray, P1: np.ndarray, step=None) -> None:
+        """Advance to ``P1`` from ``P0``.
+
+        ``step`` is ``|P1 - P0|`` per robot (computed when missing).
+        """
         ctl, w = self.ctl, self.ctl.world
-        links = ctl.links
-        if w.n_obstacles and len(links):
+        l0, l1 = ctl._l0, ctl._l1
+        a, b = P1[l0], P1[l1]
+        if w.n_obstacles and len(l0):
             from .geometry import segment_point_distance
 
-            d = P1 - P0
-            step = np.hypot(d[:, 0], d[:, 1])
-            move = np.maximum(step[links[:, 0]], step[links[:, 1]])
+            if step is None:
+                d = P1 - P0
+                step = np.hypot(d[:, 0], d[:, 1])
+            move = np.maximum(step[l0], step[l1])
             self.others -= move * (1 + 1e-12) + 1e-15
-            k = self.nearest
-            a, b = P1[links[:, 0]], P1[links[:, 1]]
-            self.clear = segment_point_distance(a, b, w.centers[k])
-            self.clear -= w.radii[k]
-            redo = np.flatnonzero(~(self.others > self.clear))
+            if self._ck is None:
+                self._ck = w.centers[self.nearest], w.radii[self.nearest]
+            self.clear = segment_point_distance(a, b, self._ck[0])
+            self.clear -= self._ck[1]
+            redo = (~(self.others > self.clear)).nonzero()[0]
             if redo.size:
                 self._full(P1, redo)
-        self._finish(P1)
+        self._finish(P1, a, b)
         np.minimum(self.min_clear, self.clear, out=self.min_clear)
 
 
@@ -298,11 +306,13 @@ def run(
         n_steps = min(n_steps, int(max_steps))
     outcome = "timeout"
     bar = _Progress(progress, max_time)
+    ones, no_collide, no_links = np.ones(n), np.zeros(n, bool), np.zeros(L, bool)
+    step = np.zeros(n)
     k = 0
     try:
         while True:
             t = k * dt
-            if np.all(reached):
+            if reached.all():
                 outcome = "success"
                 break
             if k >= n_steps:
@@ -312,18 +322,22 @@ def run(
             if k > 0:
                 # a lower bound: exact where it was last computed, minus the
                 # distance moved since; exact again when it gets small
-                d = P - P_prev
-                robot_clear = robot_clear - np.hypot(d[:, 0], d[:, 1]) * (1 + 1e-12)
-                redo = np.flatnonzero(~(robot_clear > robot_near))
+                # (``step``: |P - P_prev| per robot, from the last tick)
+                robot_clear = robot_clear - step * (1 + 1e-12)
+                redo = (~(robot_clear > robot_near)).nonzero()[0]
                 if redo.size:
                     robot_clear[redo] = _robot_clearance(world, P[redo])
-            V = ctl._step(P, dt, clear=clear, robot_clear=robot_clear, dist=dist)
-            V[reached] = 0.0
-            infeasible = (ctl.dropped_goal | ctl.stopped) & ~reached
+            V = ctl._step(
+                P, dt, clear=clear, robot_clear=robot_clear, dist=dist, d_goal=d_goal
+            )
+            not_reached = ~reached
+            if reached.any():
+                V[reached] = 0.0
+            infeasible = (ctl.dropped_goal | ctl.stopped) & not_reached
             infeasible_robot += infeasible
             act_link = ctl.active[:, 0] | ctl.active[:, 1]
             active_counts += act_link
-            if L and np.any(infeasible):
+            if L and infeasible.any():
                 inf_link = (
                     infeasible[links[:, 0]] | infeasible[links[:, 1]]
                 ) & act_link
@@ -357,23 +371,38 @@ def run(
                 )
             prev_infeasible = infeasible
             proposal = P + dt * V
-            P1, scale, first = shorten_step(
-                world,
-                links,
-                rho,
-                P,
-                proposal,
-                protect_links=margin_mode,
-                use_filter=use_filter,
-                dist0=dist,
-                clear0=clear,
-                robot_clear0=robot_clear,
+            dp = proposal - P
+            step = np.hypot(dp[:, 0], dp[:, 1])
+            # shorten_step's fast path (the cheap bounds clear every robot
+            # path and every link), without building its empty certificate
+            fast = (
+                use_filter
+                and (robot_clear > step * (1 + 1e-12)).all()
+                and not _filter_of(dp, step, links, rho, dist, clear).any()
             )
-            if scale.min(initial=1.0) < 1:
-                shortened += 1
-            collide = ~np.isnan(first.robot_t)
+            if fast:
+                P1, scale, first = proposal, ones, None
+                collide = no_collide
+            else:
+                P1, scale, first = shorten_step(
+                    world,
+                    links,
+                    rho,
+                    P,
+                    proposal,
+                    protect_links=margin_mode,
+                    use_filter=use_filter,
+                    dist0=dist,
+                    clear0=clear,
+                    robot_clear0=robot_clear,
+                )
+                if scale.min(initial=1.0) < 1:
+                    shortened += 1
+                    dp = P1 - P
+                    step = np.hypot(dp[:, 0], dp[:, 1])
+                collide = ~np.isnan(first.robot_t)
             onset = collide & ~prev_collide
-            for i in np.flatnonzero(onset) if onset.any() else ():
+            for i in onset.nonzero()[0] if onset.any() else ():
                 ob = int(first.robot_obstacle[i])
                 events.append(
                     Event(
@@ -389,7 +418,7 @@ def run(
                 )
             prev_collide = collide
             moved = (P1[:, 0] != P[:, 0]) | (P1[:, 1] != P[:, 1])
-            if not (moved & ~reached).any():
+            if not (moved & not_reached).any():
                 outcome = "blocked"
                 why = {
                     "stopped": [int(i) for i in np.flatnonzero(ctl.stopped & ~reached)],
@@ -416,16 +445,19 @@ def run(
                 break
             if not margin_mode and L:
                 # exact failures inside the step of links that held at its start
-                check = ctl.certify(P, P1) if np.any(scale < 1) else first
-                newly = holds & ~np.isnan(check.link_t)
+                if fast:
+                    newly = no_links
+                else:
+                    check = ctl.certify(P, P1) if np.any(scale < 1) else first
+                    newly = holds & ~np.isnan(check.link_t)
             P_prev, P = P, P1
             k += 1
             t1 = k * dt
-            track.update(P_prev, P)
+            track.update(P_prev, P, step)
             dist, clear, holds1 = track.dist, track.clear, track.holds
             np.minimum(min_range, rho - dist, out=min_range)
             if not margin_mode and L:
-                for li in np.flatnonzero(newly):
+                for li in newly.nonzero()[0] if newly.any() else ():
                     tl = t + float(check.link_t[li]) * dt
                     if clear[li] < 0:
                         # the occlusion line: the link's line at the exact
@@ -489,8 +521,8 @@ def run(
             traj.append(P.copy())
             times.append(t1)
             d_goal = np.hypot(*(P - goals).T)
-            now = (d_goal <= tol) & ~reached
-            for i in np.flatnonzero(now):
+            now = (d_goal <= tol) & not_reached
+            for i in now.nonzero()[0] if now.any() else ():
                 events.append(
                     Event(
                         t1,
@@ -504,7 +536,7 @@ def run(
             runmin.append(min(runmin[-1], float(d_goal.sum())))
             if (
                 k >= window
-                and not np.all(reached)
+                and not reached.all()
                 and runmin[k - window] - runmin[k] < tol
             ):
                 outcome = "stalled"
