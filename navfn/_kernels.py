@@ -25,6 +25,7 @@ Users: :class:`navfn.NavigationFunction`, :class:`navfn.NavigationFunctions`,
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,8 +79,30 @@ class Geometry:
         return len(self.radii)
 
 
+_GEOMETRIES: dict[int, tuple[weakref.ref, Geometry]] = {}
+
+
 def geometry(world) -> Geometry:
-    """The :class:`Geometry` of a :class:`topo.SphereWorld`."""
+    """The :class:`Geometry` of a :class:`topo.SphereWorld` (cached per world).
+
+    Worlds are immutable, so the record is built once per world object (kept
+    while the world lives; worlds are unhashable, so the cache is by id with
+    a weak reference).
+    """
+    hit = _GEOMETRIES.get(id(world))
+    if hit is not None and hit[0]() is world:
+        return hit[1]
+    geo = _build_geometry(world)
+    key = id(world)
+    try:
+        ref = weakref.ref(world, lambda _, key=key: _GEOMETRIES.pop(key, None))
+    except TypeError:  # not weak-referenceable: no cache
+        return geo
+    _GEOMETRIES[key] = (ref, geo)
+    return geo
+
+
+def _build_geometry(world) -> Geometry:
     c0 = np.array(world.boundary.center, dtype=float)
     R0 = float(world.boundary.radius)
     centers = np.array(world.centers, dtype=float).reshape(-1, 2)
@@ -106,6 +129,8 @@ class Psi:
     """One psi: a :class:`Geometry` with its centred goal and ``k``.
 
     What the critical-point certificate reads (build it with :func:`psi_of`).
+    The geometry's arrays are repeated as plain fields (the certificate reads
+    them in its inner loops).
 
     Attributes
     ----------
@@ -117,6 +142,8 @@ class Psi:
         Goal -> obstacle centre (centred coordinates).
     vgn : ndarray, shape (M,)
         Their lengths.
+    R0, c0, cc, radii, r2
+        Those of ``geo``.
     """
 
     geo: Geometry
@@ -124,42 +151,21 @@ class Psi:
     k: float
     vg: np.ndarray
     vgn: np.ndarray
-
-    @property
-    def R0(self) -> float:
-        """Workspace radius."""
-        return self.geo.R0
-
-    @property
-    def c0(self) -> np.ndarray:
-        """Workspace centre."""
-        return self.geo.c0
-
-    @property
-    def cc(self) -> np.ndarray:
-        """Obstacle centres minus ``c0``."""
-        return self.geo.cc
-
-    @property
-    def radii(self) -> np.ndarray:
-        """Obstacle radii."""
-        return self.geo.radii
-
-    @property
-    def r2(self) -> np.ndarray:
-        """Squared obstacle radii."""
-        return self.geo.r2
+    R0: float
+    c0: np.ndarray
+    cc: np.ndarray
+    radii: np.ndarray
+    r2: np.ndarray
 
 
 def psi_of(geo: Geometry, goal, k: float) -> Psi:
     """The :class:`Psi` of goal ``goal`` (world coordinates) and ``k``."""
     gc = np.asarray(goal, dtype=float) - geo.c0
     vg = geo.cc - gc
-    for a in (gc, vg):
-        a.setflags(write=False)
     vgn = np.hypot(vg[:, 0], vg[:, 1])
-    vgn.setflags(write=False)
-    return Psi(geo, gc, float(k), vg, vgn)
+    for a in (gc, vg, vgn):
+        a.setflags(write=False)
+    return Psi(geo, gc, float(k), vg, vgn, geo.R0, geo.c0, geo.cc, geo.radii, geo.r2)
 
 
 def _col(k):
