@@ -56,7 +56,7 @@ from analysis.scenario import save_scenario  # noqa: E402
 
 SEED = 2026
 CONFIDENCE = 0.99
-FULL = {"tiny": 300, "paper-small": 80, "gauntlet": 80, "paper-large": 16}
+FULL = {"tiny": 240, "paper-small": 60, "gauntlet": 60, "paper-large": 12}
 QUICK = {"tiny": 3}
 EFFECT_OPEN = (
     "cycles_trivial",
@@ -363,6 +363,13 @@ def table(head: list[str], rows: list[list]) -> list[str]:
     return out + [""]
 
 
+def repo_path(p, out: Path) -> str:
+    """``p`` relative to the repository when ``out`` is its ``papers/``."""
+    if out.resolve().name == "papers":
+        return "papers/" + rel(p, out)
+    return str(p)
+
+
 def rel(p: Path | None, base: Path) -> str:
     if p is None:
         return "(none)"
@@ -593,7 +600,7 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
             f"--seed {c['seed']} --index {c['trial']} -o cx.json && swarmlink check "
             f"cx.json --simulate` (exit status 4 = confirmed counterexample)")  # fmt: skip
         add(
-            f"- replay the shrunk one: `swarmlink check {rel(c['minimal'], ROOT)} --simulate`"
+            f"- replay the shrunk one: `swarmlink check {repo_path(c['minimal'], out)} --simulate`"
         )
         add("")
         if c["figure"] not in (None, "None"):
@@ -815,7 +822,7 @@ def main(argv=None) -> int:
     status = git("status", "--porcelain", "--untracked-files=no")
     commit = git("rev-parse", "--short", "HEAD")
     snap = Path(analysis.__file__).resolve().parents[1]
-    if snap != ROOT and (snap / "SNAPSHOT_COMMIT").exists():  # run from a copy
+    if (snap / "SNAPSHOT_COMMIT").exists():  # run from an exported copy
         commit = (snap / "SNAPSHOT_COMMIT").read_text().strip()[:7]
         status = (snap / "SNAPSHOT_STATUS").read_text().strip()
     meta = {
