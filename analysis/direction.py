@@ -179,23 +179,24 @@ def _cone_core_small(ang: np.ndarray, valid: np.ndarray, line: bool = False):
     n, P = valid.shape
     two_pi, lim = _TWO_PI, _FEASIBLE_GAP
     count, feasible, ia, ib, width, two = [], [], [], [], [], []
+    cols = range(P)
     for a, v in zip(ang.tolist(), valid.tolist(), strict=True):
-        xs = sorted([x for x, ok in zip(a, v, strict=True) if ok])
+        xs = sorted([a[j] for j in cols if v[j]])
         c = len(xs)
         if c:
             ext = xs + [xs[0] + two_pi] * (P - c + 1)
         else:
             ext = [0.0] + [two_pi] * P
-        gaps = [ext[i + 1] - ext[i] for i in range(P)]
+        gaps = [ext[i + 1] - ext[i] for i in cols]
         g = max(gaps)
         k = gaps.index(g)  # the first largest gap (as numpy.argmax)
         tb, ta = ext[k], ext[k + 1 if k + 1 < c else 0]
         ja = jb = 0
-        for j in range(P):
+        for j in cols:
             if v[j] and a[j] == ta:
                 ja = j
                 break
-        for j in range(P):
+        for j in cols:
             if v[j] and a[j] == tb:
                 jb = j
                 break
@@ -203,7 +204,7 @@ def _cone_core_small(ang: np.ndarray, valid: np.ndarray, line: bool = False):
         feasible.append(c == 0 or g >= lim)
         ia.append(ja)
         ib.append(jb)
-        width.append(two_pi - g if c >= 1 else 0.0)
+        width.append(two_pi - g if c else 0.0)
         if line:
             gaps[k] = -np.inf
             two.append(c >= 2 and max(gaps) >= lim)

@@ -63,12 +63,16 @@ def _filter(p0, p1, links, rho, dist0, clear0) -> np.ndarray:
     return _filter_of(d, np.hypot(d[:, 0], d[:, 1]), links, rho, dist0, clear0)
 
 
-def _filter_of(d, step, links, rho, dist0, clear0) -> np.ndarray:
-    """:func:`_filter` from the steps ``d = p1 - p0`` and their lengths."""
+def _filter_of(d, step, links, rho, dist0, clear0, move=None) -> np.ndarray:
+    """:func:`_filter` from the steps ``d = p1 - p0`` and their lengths.
+
+    ``move``: ``maximum(step[i], step[j])`` per link (computed when missing).
+    """
     i, j = links[:, 0], links[:, 1]
     w = d[j] - d[i]
     grow = np.hypot(w[:, 0], w[:, 1])
-    move = np.maximum(step[i], step[j])
+    if move is None:
+        move = np.maximum(step[i], step[j])
     moving = move > 0
     slack = _REL * (1.0 + rho + dist0)
     range_ok = rho - dist0 > grow + slack

@@ -132,6 +132,7 @@ class Controller:
         self._centers = self.world.disk_centers
         self._radii = self.world.disk_radii
         self.n = len(self.goals)
+        self._none = np.zeros(self.n, bool)
         self.field = GoalField(self.world, self.goals, scenario.robot_k)
         self._incidence()
         self.reset()
@@ -376,8 +377,10 @@ class Controller:
         key = 2 * np.concatenate([link, link])[kk] + (kk >= K)
         rows, inv = np.unique(key, return_inverse=True)
         C, M = _scatter(inv.reshape(-1), vec[kk], len(rows))
-        from ..direction import _directions, _nonzero
+        from ..direction import _cone_core, _nonzero
 
+        # feasible_directions(V, mask, alpha, "paper") is NaN exactly where
+        # the cone of the row is infeasible: only that part is computed
         m = len(rows)
         V = np.empty((m, 1 + C.shape[1], 2))
         V[:, 0] = self.goal_directions[self.links.reshape(-1)[rows]]
@@ -385,9 +388,9 @@ class Controller:
         mask = np.empty((m, 1 + C.shape[1]), bool)
         mask[:, 0] = True
         mask[:, 1:] = M
-        alpha = float(self.control.alpha)
-        u = _directions(V, _nonzero(V, mask), alpha, "paper")
-        out.reshape(-1)[rows[np.isnan(u[:, 0])]] = True
+        ang = np.arctan2(V[..., 1], V[..., 0])
+        feasible = _cone_core(ang, _nonzero(V, mask))[1]
+        out.reshape(-1)[rows[~feasible]] = True
         return out
 
     def _obstacle_normals(self, P: np.ndarray):
@@ -462,10 +465,12 @@ class Controller:
             # robots without an active link constraint follow their goal
             # (the composition of the goal alone is the unit goal): only the
             # others are composed
-            U = G.copy()
-            dropped = np.zeros(self.n, bool)
-            stopped = np.zeros(self.n, bool)
+            U = G
+            dropped = stopped = self._none
             if len(link):
+                U = G.copy()
+                dropped = np.zeros(self.n, bool)
+                stopped = np.zeros(self.n, bool)
                 busy, C, M = self._busy_stack(link, vi, vj)
                 if self._near_none:
                     # no robot near an obstacle: no half-plane columns (the
@@ -492,8 +497,11 @@ class Controller:
         V = V + 0.0  # no negative zeros
         self.goal_directions = G
         self.active = active
-        self.dropped_goal = dropped & ~self.at_goal
-        self.stopped = stopped & ~self.at_goal
+        if dropped is self._none:
+            self.dropped_goal, self.stopped = self._none.copy(), self._none.copy()
+        else:
+            self.dropped_goal = dropped & ~self.at_goal
+            self.stopped = stopped & ~self.at_goal
         self.velocities = V
         self.ticks += 1
         return V.copy()

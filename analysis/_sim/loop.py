@@ -109,10 +109,11 @@ class _LinkTracker:
             holds[tiny] = (self.dist[tiny] <= ctl.rho_max) & los
         self.holds = holds
 
-    def update(self, P0: np.ndarray, P1: np.ndarray, step=None) -> None:
+    def update(self, P0: np.ndarray, P1: np.ndarray, step=None, move=None) -> None:
         """Advance to ``P1`` from ``P0``.
 
-        ``step`` is ``|P1 - P0|`` per robot (computed when missing).
+        ``step`` is ``|P1 - P0|`` per robot and ``move`` the larger step of
+        each link's robots (computed when missing).
         """
         ctl, w = self.ctl, self.ctl.world
         l0, l1 = ctl._l0, ctl._l1
@@ -123,7 +124,8 @@ class _LinkTracker:
             if step is None:
                 d = P1 - P0
                 step = np.hypot(d[:, 0], d[:, 1])
-            move = np.maximum(step[l0], step[l1])
+            if move is None:
+                move = np.maximum(step[l0], step[l1])
             self.others -= move * (1 + 1e-12) + 1e-15
             if self._ck is None:
                 self._ck = w.centers[self.nearest], w.radii[self.nearest]
@@ -307,6 +309,7 @@ def run(
     outcome = "timeout"
     bar = _Progress(progress, max_time)
     ones, no_collide, no_links = np.ones(n), np.zeros(n, bool), np.zeros(L, bool)
+    l0, l1 = ctl._l0, ctl._l1
     step = np.zeros(n)
     k = 0
     try:
@@ -373,16 +376,18 @@ def run(
             proposal = P + dt * V
             dp = proposal - P
             step = np.hypot(dp[:, 0], dp[:, 1])
+            move = np.maximum(step[l0], step[l1])
             # shorten_step's fast path (the cheap bounds clear every robot
             # path and every link), without building its empty certificate
             fast = (
                 use_filter
                 and (robot_clear > step * (1 + 1e-12)).all()
-                and not _filter_of(dp, step, links, rho, dist, clear).any()
+                and not _filter_of(dp, step, links, rho, dist, clear, move).any()
             )
             if fast:
                 P1, scale, first = proposal, ones, None
                 collide = no_collide
+                onset = no_collide
             else:
                 P1, scale, first = shorten_step(
                     world,
@@ -400,9 +405,12 @@ def run(
                     shortened += 1
                     dp = P1 - P
                     step = np.hypot(dp[:, 0], dp[:, 1])
+                    move = np.maximum(step[l0], step[l1])
                 collide = ~np.isnan(first.robot_t)
-            onset = collide & ~prev_collide
-            for i in onset.nonzero()[0] if onset.any() else ():
+                onset = collide & ~prev_collide
+            for i in (
+                onset.nonzero()[0] if onset is not no_collide and onset.any() else ()
+            ):
                 ob = int(first.robot_obstacle[i])
                 events.append(
                     Event(
@@ -453,7 +461,7 @@ def run(
             P_prev, P = P, P1
             k += 1
             t1 = k * dt
-            track.update(P_prev, P, step)
+            track.update(P_prev, P, step, move)
             dist, clear, holds1 = track.dist, track.clear, track.holds
             np.minimum(min_range, rho - dist, out=min_range)
             if not margin_mode and L:
