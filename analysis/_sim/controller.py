@@ -33,6 +33,7 @@ MODES = ("margin", "paper")
 COUPLINGS = ("cooperative", "one_sided")
 _METHODS = ("paper", "goal_closest")
 _SLACK = 1e-9  # links this far beyond the LOS margin are still examined
+_SMALL_STACK = 64  # constraint rows up to which the stacks are built in Python
 
 
 def _choice(value, name: str, choices) -> str:
@@ -175,6 +176,7 @@ class Controller:
         z = np.zeros((0, 2))
         self._rows = (np.zeros(0, int), z, z.copy())
         self._ends = None
+        self._goal_dropped = None
 
     # ------------------------------------------------------------- pieces
     def speeds(self, positions: np.ndarray, dt: float) -> np.ndarray:
@@ -296,18 +298,26 @@ class Controller:
         robot = np.concatenate([self._l0[link], self._l1[link]])
         vec = np.concatenate([vi, vj])
         self._ends = (robot, vec)
-        count = np.bincount(robot, minlength=self.n)
-        busy = count.nonzero()[0]
-        order = np.argsort(robot, kind="stable")
-        group = robot[order]
-        start = np.cumsum(count) - count
-        rank = np.arange(len(group)) - start[group]
-        compact = np.cumsum(count > 0) - 1
-        row = compact[group]
-        width = int(count.max())
+        if len(robot) > _SMALL_STACK:
+            C, M = _scatter(robot, vec, self.n)
+            busy = M[:, 0].nonzero()[0]
+            return busy, C[busy], M[busy]
+        # rank of each row among its robot's rows, in order (what a stable
+        # sort by robot gives), and the robots' compact row indices
+        seen: dict[int, int] = {}
+        rank = []
+        for r in robot.tolist():
+            k = seen.get(r, 0)
+            rank.append(k)
+            seen[r] = k + 1
+        busy = np.array(sorted(seen), dtype=np.intp)
+        compact = np.zeros(self.n, np.intp)
+        compact[busy] = np.arange(len(busy))
+        width = max(seen.values())
         C = np.zeros((len(busy), width, 2))
         M = np.zeros((len(busy), width), bool)
-        C[row, rank] = vec[order]
+        row = compact[robot]
+        C[row, rank] = vec
         M[row, rank] = True
         return busy, C, M
 
@@ -376,7 +386,21 @@ class Controller:
         # flat index into (L, 2): 2 link + end
         key = 2 * np.concatenate([link, link])[kk] + (kk >= K)
         rows, inv = np.unique(key, return_inverse=True)
-        C, M = _scatter(inv.reshape(-1), vec[kk], len(rows))
+        inv, vec = inv.reshape(-1), vec[kk]
+        if self._goal_dropped is not None:
+            # a robot whose active constraints all come from one link: that
+            # row holds the same vectors as the robot's composition (goal and
+            # all its constraints), whose feasibility the composition found
+            # (a function of the set of angles alone)
+            rr = self.links.reshape(-1)[rows]
+            single = np.bincount(rr, minlength=self.n)[rr] == 1
+            out.reshape(-1)[rows[single & self._goal_dropped[rr]]] = True
+            if single.all():
+                return out
+            sub = ~single[inv]
+            inv = (np.cumsum(~single) - 1)[inv[sub]]
+            vec, rows = vec[sub], rows[~single]
+        C, M = _scatter(inv, vec, len(rows))
         from ..direction import _cone_core, _nonzero
 
         # feasible_directions(V, mask, alpha, "paper") is NaN exactly where
@@ -458,6 +482,7 @@ class Controller:
         active, link, vi, vj = self._constraints(P, clear, dist)
         self._rows = (link, vi, vj)
         self._ends = None
+        self._goal_dropped = None  # cooperative: the composition's drops
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
             from ..direction import _compose
@@ -482,6 +507,7 @@ class Controller:
                 U[busy], dropped[busy], stopped[busy] = _compose(
                     G[busy], C, M, Nb, nb, float(self.control.alpha), self.method
                 )
+                self._goal_dropped = dropped.copy()
             nrm = np.hypot(U[:, 0], U[:, 1])
             U = np.where(
                 nrm[:, None] > 0, U / np.where(nrm > 0, nrm, 1.0)[:, None], 0.0

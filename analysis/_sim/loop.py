@@ -526,9 +526,10 @@ def run(
                         lost_at[li] = np.nan
                         lost_detail[li] = None
             holds = holds1
-            traj.append(P.copy())
+            traj.append(P)  # a new array every tick (never written to)
             times.append(t1)
-            d_goal = np.hypot(*(P - goals).T)
+            e = P - goals
+            d_goal = np.hypot(e[:, 0], e[:, 1])
             now = (d_goal <= tol) & not_reached
             for i in now.nonzero()[0] if now.any() else ():
                 events.append(
