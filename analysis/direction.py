@@ -334,10 +334,12 @@ def _paper(U: np.ndarray, valid: np.ndarray, alpha: float) -> np.ndarray:
 
 def _paper_of(c: _Cone, alpha: float) -> np.ndarray:
     """Algorithm 1's direction from the cone ``c`` (NaN rows when infeasible)."""
-    # alpha Rot(+90) v_a + (1 - alpha) Rot(-90) v_b
-    u = np.empty_like(c.va)
-    u[:, 0] = (1.0 - alpha) * c.vb[:, 1] - alpha * c.va[:, 1]
-    u[:, 1] = alpha * c.va[:, 0] - (1.0 - alpha) * c.vb[:, 0]
+    # alpha Rot(+90) v_a + (1 - alpha) Rot(-90) v_b, that is
+    # u_x = (1 - alpha) vb_y - alpha va_y, u_y = alpha va_x - (1 - alpha) vb_x,
+    # as (1 - alpha) (vb_y, -vb_x) + alpha (-va_y, va_x): x + (-y) is x - y and
+    # (-a) v is -(a v) in floating point, so the values are the same
+    b = 1.0 - alpha
+    u = c.vb[:, ::-1] * np.array([b, -b]) + c.va[:, ::-1] * np.array([-alpha, alpha])
     narrow = c.width <= PARALLEL_TOL
     if narrow.any():
         u[narrow] = c.va[narrow] + c.vb[narrow]  # zero width: the common direction
