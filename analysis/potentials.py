@@ -54,6 +54,7 @@ comes from :mod:`topo` (``closest_parameter``, ``segment_point_distance``,
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -464,12 +465,51 @@ def _los_pairs_disks(a: np.ndarray, b: np.ndarray, C: np.ndarray, R: np.ndarray,
     formulas; returns ``link, disk, clearance, v_i, v_j`` in (link, disk)
     order, ``disk`` indexing ``C``.
     """
-    clear = segment_point_distance(a[:, None], b[:, None], C[None]) - R[None]
-    rows, cols = np.nonzero(clear <= m)
+    if len(a) * len(R) <= 64:
+        rows, cols, kept = _near_disks_small(a, b, C, R, m)
+    else:
+        clear = segment_point_distance(a[:, None], b[:, None], C[None]) - R[None]
+        rows, cols = np.nonzero(clear <= m)
+        kept = clear[rows, cols]
     A, B, Cc = a[rows], b[rows], C[cols]
     s = closest_parameter(A, B, Cc)
     n = _normal(A + s[:, None] * (B - A), Cc, A, B)
-    return rows, cols, clear[rows, cols], (1.0 - s)[:, None] * n, s[:, None] * n
+    return rows, cols, kept, (1.0 - s)[:, None] * n, s[:, None] * n
+
+
+def _near_disks_small(a, b, C, R, m):
+    """The (link, disk) pairs with clearance ``<= m``, pair by pair in Python.
+
+    :func:`topo._segments.segment_point_distance` minus the radius with the
+    same float64 operations in the same order (no fused operations, a
+    correctly rounded square root), so the same clearances; in (link, disk)
+    order, as ``numpy.nonzero`` gives them.
+    """
+    rows, cols, kept = [], [], []
+    disks = list(enumerate(zip(C.tolist(), R.tolist(), strict=True)))
+    for i, ((ax, ay), (bx, by)) in enumerate(zip(a.tolist(), b.tolist(), strict=True)):
+        dx, dy = bx - ax, by - ay
+        dd = dx * dx + dy * dy
+        for k, ((px, py), r) in disks:
+            wx, wy = px - ax, py - ay
+            dot = wx * dx + wy * dy
+            if dot > 0 and dot < dd:
+                d = abs(dx * wy - dy * wx) / math.sqrt(dd)
+            elif dot <= 0:
+                d = math.sqrt(wx * wx + wy * wy)
+            else:
+                ex, ey = px - bx, py - by
+                d = math.sqrt(ex * ex + ey * ey)
+            c = d - r
+            if c <= m:
+                rows.append(i)
+                cols.append(k)
+                kept.append(c)
+    return (
+        np.array(rows, np.intp),
+        np.array(cols, np.intp),
+        np.array(kept, float),
+    )
 
 
 def los_constraint(world: World, qi, qj, margin: float):

@@ -129,13 +129,41 @@ class _LinkTracker:
             self.others -= move * (1 + 1e-12) + 1e-15
             if self._ck is None:
                 self._ck = w.centers[self.nearest], w.radii[self.nearest]
-            self.clear = segment_point_distance(a, b, self._ck[0])
+            if len(l0) <= _SMALL_LINKS:
+                self.clear = _segment_point_distance_small(a, b, self._ck[0])
+            else:
+                self.clear = segment_point_distance(a, b, self._ck[0])
             self.clear -= self._ck[1]
             redo = (~(self.others > self.clear)).nonzero()[0]
             if redo.size:
                 self._full(P1, redo)
         self._finish(P1, a, b)
         np.minimum(self.min_clear, self.clear, out=self.min_clear)
+
+
+#: Links up to which the tracker's clearances are computed link by link.
+_SMALL_LINKS = 64
+
+
+def _segment_point_distance_small(a, b, p) -> np.ndarray:
+    """:func:`.geometry.segment_point_distance` row by row in Python floats.
+
+    The same float64 operations (``np.sum`` of two terms is their sum, up
+    to the sign of a zero, which no later step can see: it only reaches
+    ``hypot`` through an added or subtracted zero) and one ``numpy.hypot``
+    call on the rows, as there: the same values.
+    """
+    x0, x1 = [], []
+    for (ax, ay), (bx, by), (px, py) in zip(
+        a.tolist(), b.tolist(), p.tolist(), strict=True
+    ):
+        dx, dy = bx - ax, by - ay
+        dd = dx * dx + dy * dy
+        w = (px - ax) * dx + (py - ay) * dy
+        s = min(max(w / dd if dd > 0 else 0.0, 0.0), 1.0)
+        x0.append(ax + s * dx - px)
+        x1.append(ay + s * dy - py)
+    return np.hypot(np.array(x0, float), np.array(x1, float))
 
 
 def _robot_clearance(world, P: np.ndarray) -> np.ndarray:

@@ -209,3 +209,24 @@ def test_own_infeasible_shortcut_equals_the_full_test(method):
             assert _same(fast, full)
             checked += int(full.sum())
     assert checked > 0  # some infeasible (link, end) rows were compared
+
+
+@settings(max_examples=80)
+@given(
+    st.lists(
+        st.tuples(
+            *[st.sampled_from([0.0, -0.0, 1.0, -2.5, 3.0]) | st.floats(-5, 5)] * 6
+        ),
+        min_size=1,
+        max_size=8,
+    )
+)
+def test_tracker_distances_equal_the_numpy_form(rows):
+    from analysis._sim.geometry import segment_point_distance
+    from analysis._sim.loop import _segment_point_distance_small
+
+    x = np.array(rows, float)
+    a, b, p = x[:, 0:2], x[:, 2:4], x[:, 4:6]
+    assert _same(
+        _segment_point_distance_small(a, b, p), segment_point_distance(a, b, p)
+    )
