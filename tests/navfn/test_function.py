@@ -143,14 +143,18 @@ def test_derivatives_match_finite_differences(seed, m, k):
     )
 
 
-@given(seed=st.integers(0, 10_000), m=st.integers(1, 6), k=st.sampled_from(KS))
-def test_finite_next_to_boundaries(seed, m, k):
+@settings(max_examples=40)
+@given(
+    worlds_with_goals(n=1, min_obstacles=1, max_obstacles=6, margin=0.03),
+    st.sampled_from(KS),
+    st.lists(st.floats(0, 2 * np.pi), min_size=35, max_size=35),
+)
+def test_finite_next_to_boundaries(wgk, k, angles):
     """No NaN/inf at points 1e-12 (relative) from every boundary, any k."""
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=0.3)[0]
-    nf = NavigationFunction(w, goal, k)
-    rng = np.random.default_rng(seed)
-    th = rng.uniform(0, 2 * np.pi, (m + 1, 5))
+    w, goals, _ = wgk
+    m = w.n_obstacles
+    nf = NavigationFunction(w, goals[0], k)
+    th = np.array(angles).reshape(7, 5)[: m + 1]
     pts = []
     for j in range(m):
         rad = w.radii[j] * (1 + 1e-12)

@@ -28,6 +28,7 @@ from navfn import (
 from navfn._certify import bounds, kantorovich, points, subdivision
 from topo import Disk, SphereWorld
 
+from ..strategies import free_points, worlds_with_goals
 from ._mp_oracle import mp_psi
 from ._random_worlds import psi_record as P
 from ._random_worlds import random_free_points, random_world
@@ -280,21 +281,26 @@ def test_tangent_discs_are_invalid_or_carry_huge_bounds(seed, m, th):
 
 
 @settings(max_examples=20)
-@given(st.integers(0, 2**31 - 1), st.integers(0, 6), st.booleans())
-def test_disc_bounds_batched_equal_looped(seed, m, full):
+@given(
+    st.data(),
+    worlds_with_goals(n=1, max_obstacles=6, margin=0.01),
+    st.booleans(),
+)
+def test_disc_bounds_batched_equal_looped(data, wgk, full):
     """Scalar ``h``, array ``h`` and one call per disc give the same bounds."""
-    nf = _world(seed, m, 3.0)
-    rng = np.random.default_rng(seed)
+    w, goals, _ = wgk
+    nf = NavigationFunction(w, goals[0], 3.0)
     n = 24
+    unit = st.floats(0, 1)
+    u = np.array(data.draw(st.lists(unit, min_size=3 * n, max_size=3 * n)))
+    free = data.draw(free_points(w, n // 2, margin=0.01)) - nf.c0
     X = np.vstack(  # half anywhere (many invalid), half in free space
-        [
-            rng.uniform(-nf.R0, nf.R0, (n // 2, 2)),
-            random_free_points(nf.world, n // 2, seed, margin=0.1) - nf.c0,
-        ]
+        [nf.R0 * (2 * u[:n].reshape(-1, 2) - 1), free]
     )
-    th = rng.uniform(0, 2 * np.pi, n)
+    th = 2 * np.pi * u[n : 2 * n]
     e = np.c_[np.cos(th), np.sin(th)]
-    hs = 10.0 ** rng.uniform(-4, -1, n)
+    hs = nf.R0 * 10.0 ** (-5 + 2.5 * u[2 * n :])  # below the free points' margin
+    far = np.hypot(*(free - (nf.goal - nf.c0)).T) > hs[n // 2 :]
 
     def same(a, b):
         if a is None or b is None:
@@ -305,7 +311,7 @@ def test_disc_bounds_batched_equal_looped(seed, m, full):
         )
 
     arr = bounds.dir_bounds(P(nf), X, hs, e, full=full, ball=True)
-    assert arr[0][n // 2 :].all()  # the free discs (h < 0.1) are valid
+    assert arr[0][n // 2 :][far].all()  # the free discs (h < 0.01 R0) are valid
     for i in range(n):
         one = bounds.dir_bounds(P(nf), X[i : i + 1], hs[i], e[i : i + 1], full, True)
         assert one[0][0] == arr[0][i]
