@@ -18,7 +18,7 @@ import functools
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from navfn import (
@@ -222,21 +222,22 @@ def test_disc_bounds_against_mpmath_at_the_nearest_points(seed, m, k):
 
 @settings(max_examples=40)
 @given(
-    st.integers(0, 2**31 - 1),
-    st.integers(1, 4),
+    st.data(),
+    worlds_with_goals(n=1, min_obstacles=1, max_obstacles=4),
     st.sampled_from(["obstacle", "goal", "workspace"]),
     st.floats(1e-9, 2.0),
 )
-def test_disc_validity_matches_the_geometry(seed, m, what, over):
+def test_disc_validity_matches_the_geometry(data, wgk, what, over):
     """``valid`` is False for a disc reaching (by a relative ``over`` >= 1e-9)
     into an obstacle, over the goal or out of the workspace, and True for
     the same disc shrunk to 0.99 of the free radius."""
-    nf = _world(seed, m, 2.0)
-    w = nf.world
-    x = random_free_points(w, 1, seed + 3, margin=1e-3)[0]
+    w, goals, _ = wgk
+    nf = NavigationFunction(w, goals[0], 2.0)
+    x = data.draw(free_points(w, 1, margin=1e-4))[0]
+    assume(np.hypot(*(x - nf.goal)) > 1e-6 * nf.R0)
     c = x - nf.c0
     if what == "obstacle":
-        j = int(np.random.default_rng(seed).integers(len(w.radii)))
+        j = data.draw(st.integers(0, w.n_obstacles - 1))
         reach = np.hypot(*(x - w.centers[j])) - w.radii[j]
     elif what == "goal":
         reach = np.hypot(*(x - nf.goal))
@@ -253,18 +254,22 @@ def test_disc_validity_matches_the_geometry(seed, m, what, over):
 
 
 @settings(max_examples=40)
-@given(st.integers(0, 2**31 - 1), st.integers(1, 4), st.floats(0, 2 * np.pi))
-def test_tangent_discs_are_invalid_or_carry_huge_bounds(seed, m, th):
+@given(
+    st.data(),
+    worlds_with_goals(n=1, min_obstacles=1, max_obstacles=4),
+    st.floats(0, 2 * np.pi),
+)
+def test_tangent_discs_are_invalid_or_carry_huge_bounds(data, wgk, th):
     """A disc tangent to an obstacle (radius = distance minus r, rounded):
     psi is not smooth on it.  ``valid`` may come out True when rounding puts
     the tangent point an ulp outside, but then the bounds are so large
     (> 1e20) that no Taylor or root test can pass.  Likewise for discs
     tangent to the workspace boundary or through the goal."""
-    nf = _world(seed, m, 2.0)
-    w = nf.world
-    x = random_free_points(w, 1, seed + 4, margin=1e-3)[0]
+    w, goals, _ = wgk
+    nf = NavigationFunction(w, goals[0], 2.0)
+    x = data.draw(free_points(w, 1, margin=1e-4))[0]
     c = x - nf.c0
-    j = int(np.random.default_rng(seed).integers(m))
+    j = data.draw(st.integers(0, w.n_obstacles - 1))
     hs = np.array(
         [
             np.hypot(*(x - w.centers[j])) - w.radii[j],
