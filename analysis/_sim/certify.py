@@ -73,6 +73,25 @@ def _filter_of(d, step, links, rho, dist0, clear0, move=None) -> np.ndarray:
     grow = np.hypot(w[:, 0], w[:, 1])
     if move is None:
         move = np.maximum(step[i], step[j])
+    if len(links) <= 64:  # the same expressions in Python floats
+        c0 = 1.0 + rho
+        return np.array(
+            [
+                m > 0
+                and not (
+                    rho - dd > gr + _REL * (c0 + dd)
+                    and cl > m + _REL * (1.0 + abs(cl) + m)
+                )
+                for gr, m, dd, cl in zip(
+                    grow.tolist(),
+                    move.tolist(),
+                    dist0.tolist(),
+                    clear0.tolist(),
+                    strict=True,
+                )
+            ],
+            bool,
+        ).reshape(len(links))
     moving = move > 0
     slack = _REL * (1.0 + rho + dist0)
     range_ok = rho - dist0 > grow + slack

@@ -23,6 +23,8 @@ import numpy as np
 
 from topo import ScenarioError, SphereWorld, line_of_sight
 
+from ..direction import _compose, _cone_core, _nonzero
+from ..potentials import _los_pairs_disks
 from .certify import StepCheck, certify_step
 from .geometry import link_clearance
 from .goals import GoalField
@@ -224,7 +226,10 @@ class Controller:
                 e = qj - qi
                 dist = np.hypot(e[:, 0], e[:, 1])
             rows = (dist >= self.rho_max - float(c.range_margin)).nonzero()[0]
-            ri, rj = qj[rows] - qi[rows], qi[rows] - qj[rows]
+            if rows.size:
+                ri, rj = qj[rows] - qi[rows], qi[rows] - qj[rows]
+            else:
+                ri = rj = np.zeros((0, 2))
             # LOS: only links whose clearance may be within the margin (no
             # (link, obstacle) pair is nearer than the link's clearance); the
             # pairs of analysis.los_constraint_pairs
@@ -232,8 +237,6 @@ class Controller:
                 clear = link_clearance(self.world, qi, qj)
             near = (~(clear > c.los_margin + _SLACK)).nonzero()[0]
             if near.size:
-                from ..potentials import _los_pairs_disks
-
                 lk, _, _, li, lj = _los_pairs_disks(
                     qi[near],
                     qj[near],
@@ -401,8 +404,6 @@ class Controller:
             inv = (np.cumsum(~single) - 1)[inv[sub]]
             vec, rows = vec[sub], rows[~single]
         C, M = _scatter(inv, vec, len(rows))
-        from ..direction import _cone_core, _nonzero
-
         # feasible_directions(V, mask, alpha, "paper") is NaN exactly where
         # the cone of the row is infeasible: only that part is computed
         m = len(rows)
@@ -485,8 +486,6 @@ class Controller:
         self._goal_dropped = None  # cooperative: the composition's drops
         N, nmask = self._obstacle_normals(P)
         if self.coupling == "cooperative":
-            from ..direction import _compose
-
             # robots without an active link constraint follow their goal
             # (the composition of the goal alone is the unit goal): only the
             # others are composed

@@ -230,3 +230,23 @@ def test_tracker_distances_equal_the_numpy_form(rows):
     assert _same(
         _segment_point_distance_small(a, b, p), segment_point_distance(a, b, p)
     )
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_step_filter_small_and_numpy_forms_agree(seed):
+    from analysis._sim.certify import _filter_of
+
+    rng = np.random.default_rng(seed)
+    n, L = 8, 40
+    links = rng.integers(0, n, size=(L, 2))
+    d = rng.normal(size=(n, 2)) * rng.choice([0.0, 1e-3, 0.1], size=(n, 1))
+    step = np.hypot(d[:, 0], d[:, 1])
+    dist0 = rng.uniform(0, 3, L)
+    clear0 = rng.choice([np.inf, 0.0, 1e-4, 0.05, 2.0], size=L) * rng.random(L)
+    small = _filter_of(d, step, links, 3.0, dist0, clear0)
+    # the same rows three times: more than 64 links, the numpy form
+    big = _filter_of(
+        d, step, np.tile(links, (3, 1)), 3.0, np.tile(dist0, 3), np.tile(clear0, 3)
+    )
+    assert small.dtype == bool and _same(np.tile(small, 3), big)
+    assert small.any() and not small.all()
