@@ -460,9 +460,11 @@ def _los_pairs_disks(a: np.ndarray, b: np.ndarray, C: np.ndarray, R: np.ndarray,
 
     The simulator's entry: links ``a``-``b`` (K, 2), disks ``C`` (M, 2),
     ``R`` (M,), margin ``m`` (float).
+
     Every (link, disk) pair is measured (no :func:`topo._segments.near_pairs`
     prefilter, which is sound, so the pairs kept are the same) with the same
-    formulas; returns ``link, disk, clearance, v_i, v_j`` in (link, disk)
+    formulas (pair by pair in Python floats for up to 64 pairs, see
+    :func:`_near_disks_small`); returns ``link, disk, clearance, v_i, v_j`` in (link, disk)
     order, ``disk`` indexing ``C``.
     """
     if len(a) * len(R) <= 64:
