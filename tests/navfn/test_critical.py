@@ -8,7 +8,7 @@ import mpmath as mp
 import numpy as np
 import pytest
 import scipy.optimize
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from navfn import (
@@ -21,7 +21,7 @@ from navfn import (
 )
 from topo import Disk, SphereWorld
 
-from ..strategies import worlds_with_goals
+from ..strategies import free_points, worlds_with_goals
 from ._mp_oracle import mp_psi
 from ._random_worlds import random_free_points, random_world
 
@@ -440,24 +440,25 @@ def test_one_obstacle_world_certifies_without_warning(k):
 
 @settings(max_examples=40)
 @given(
-    st.integers(0, 2**31 - 1),
-    st.integers(0, 4),
+    st.data(),
+    worlds_with_goals(n=1, max_obstacles=4, margin=0.05),
     st.floats(0.05, 0.95),
     st.floats(0, 2 * np.pi),
     st.sampled_from([1.0, 3.0, 40.0]),
 )
-def test_directional_third_derivative_bounds_hold_in_the_cell(seed, m, frac, th, k):
+def test_directional_third_derivative_bounds_hold_in_the_cell(data, wgk, frac, th, k):
     """_dir_bounds' ``K_e, K_f`` (safety margin removed) exceed the norm of
     the directional third derivative ``D^3 psi(y)[., e, .]`` - a central
     difference of the analytic Hessian along ``e`` - at sampled points of a
     cell (corners included); ``K`` is the full bound of ``_bounds``."""
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=0.5)[0]
+    w, goals, _ = wgk
+    goal = goals[0]
     nf = NavigationFunction(w, goal, k)
-    x = random_free_points(w, 1, seed + 2, margin=0.2)[0]
-    rng = np.random.default_rng(seed)
+    x = data.draw(free_points(w, 1, margin=0.02))[0]
+    u = np.array(data.draw(st.lists(st.floats(-1, 1), min_size=24, max_size=24)))
     X = (x - w.boundary.center)[None]
     clear = min(float(w.clearance(x[None])[0]), float(np.hypot(*(x - goal))))
+    assume(clear > 1e-3 * w.boundary.radius)
     h = frac * clear / np.sqrt(2.0)  # the cell is free and misses the goal
     e = np.array([[np.cos(th), np.sin(th)]])
     valid, K, Ke, Kf = bounds.dir_bounds(P(nf), X, h, e)
@@ -465,7 +466,7 @@ def test_directional_third_derivative_bounds_hold_in_the_cell(seed, m, frac, th,
     assert valid[0] and v2[0] and K[0] == pytest.approx(K2[0], rel=1e-12)
     assert Ke[0] <= K[0] * (1 + 1e-12) and Kf[0] <= K[0] * (1 + 1e-12)
     f = np.array([-e[0, 1], e[0, 0]])
-    pts = X + rng.uniform(-h, h, (12, 2))
+    pts = X + h * u.reshape(12, 2)
     pts[:4] = X + h * np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]])
     d = 1e-5 * h
     for v, bound in ((e[0], Ke[0]), (f, Kf[0])):
