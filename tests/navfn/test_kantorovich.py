@@ -147,21 +147,23 @@ def _world(seed, m, k, margin=0.3):
 # 1. disc bounds
 @settings(max_examples=30)
 @given(
-    st.integers(0, 2**31 - 1),
-    st.integers(0, 4),
+    st.data(),
+    worlds_with_goals(n=1, max_obstacles=4, margin=0.05),
     st.floats(0.05, 0.999),
     st.floats(0, 2 * np.pi),
     st.sampled_from([1.0, 3.0, 40.0]),
+    st.integers(0, 2**31 - 1),
 )
-def test_disc_bounds_exceed_sampled_third_derivatives(seed, m, frac, th, k):
+def test_disc_bounds_exceed_sampled_third_derivatives(data, wgk, frac, th, k, seed):
     """On a free disc, ``K_e, K_f`` (divided by the safety factor 1.05, so a
     bound without the margin must already hold) exceed
     ``||D^3 psi(y)[., e, .]||`` and ``||D^3 psi(y)[., f, .]||`` at dense
     samples of the disc, and ``K`` exceeds ``|D^3 psi(y)[v, v, v]|``."""
-    nf = _world(seed, m, k, margin=0.5)
-    w = nf.world
-    x = random_free_points(w, 1, seed + 2, margin=0.2)[0]
+    w, goals, _ = wgk
+    nf = NavigationFunction(w, goals[0], k)
+    x = data.draw(free_points(w, 1, margin=0.02))[0]
     clear = min(float(w.clearance(x[None])[0]), float(np.hypot(*(x - nf.goal))))
+    assume(clear > 1e-3 * nf.R0)
     h = frac * clear
     e = np.array([[np.cos(th), np.sin(th)]])
     X = (x - nf.c0)[None]
@@ -169,7 +171,7 @@ def test_disc_bounds_exceed_sampled_third_derivatives(seed, m, frac, th, k):
     assert valid[0] and np.isfinite(K[0]) and np.isfinite(Ke[0]) and np.isfinite(Kf[0])
     _, K2, Ke2, Kf2 = bounds.dir_bounds(P(nf), X, h, e, full=False, ball=True)
     assert K2 is None and Ke2[0] == Ke[0] and Kf2[0] == Kf[0]
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # dense samples of the disc
     targets = np.vstack([w.centers, nf.goal[None], w.boundary.center[None] + 1e-9])
     y = disc_points(x, h, targets, rng)
     # (the ring, the points nearest / farthest from each obstacle centre,
