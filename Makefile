@@ -10,7 +10,6 @@ $(BIN)/python:
 
 demo: $(BIN)/python
 	$(BIN)/python -m pip install -q -e .
-	$(BIN)/swarmlink graph examples/fig7.json
 	@mkdir -p demo
 	@# check: exit 3 (infeasible) and 4 (confirmed counterexample) are findings
 	$(BIN)/swarmlink check examples/fig7.json --simulate --plot demo/fig7_check.png || test $$? -eq 3 -o $$? -eq 4
