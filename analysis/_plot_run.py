@@ -122,7 +122,25 @@ def plot_run(result, scenario, ax=None, snapshots: int = 4, time: float | None =
     ax.scatter(
         *P.T, s=36, color="tab:red", edgecolor="black", lw=0.5, zorder=5, label="robots"
     )
-    ax.set_title(f"t = {result.times[k]:.2f} s", fontsize=10)
+    title = f"t = {result.times[k]:.2f} s"
+    ax.set_title(title if time is not None else f"outcome {result.outcome}, {title}")
+    if time is not None:  # a frame: the caller's figure carries the legend
+        return ax
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], color=c, lw=1.5, label=lab)
+        for c, lab in (
+            (_KEPT, "link kept"),
+            (_ACTIVE, "constraint active"),
+            (_LOST, "link lost"),
+        )
+    ]
+    handles += [
+        Line2D([], [], color="tab:blue", lw=0.8, label="trajectories"),
+        Line2D([], [], ls="", marker="x", color="black", label="goals"),
+    ]
+    ax.legend(handles=handles, loc="lower left", fontsize=7, framealpha=0.85)
     return ax
 
 

@@ -36,7 +36,11 @@ def test_plot_run_draws_on_given_axes(run, tmp_path):
     fig, ax = plt.subplots()
     out = plot_run(r, s, ax=ax, snapshots=3)
     assert out is ax and ax.get_aspect() == 1.0
-    assert ax.get_title().startswith("t = ")
+    assert ax.get_title() == f"outcome {r.outcome}, t = {r.times[-1]:.2f} s"
+    assert {t.get_text() for t in ax.get_legend().get_texts()} >= {
+        "link kept",
+        "link lost",
+    }
     fig.savefig(tmp_path / "a.png")
     plt.close(fig)
     assert (tmp_path / "a.png").stat().st_size > 0
