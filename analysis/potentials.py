@@ -48,8 +48,9 @@ What Remarks 5.4 and 5.5 say, and what holds
 
 Every function is batched over links: ``(2,)`` inputs give scalars / ``(2,)``
 vectors, ``(L, 2)`` inputs give ``(L,)`` / ``(L, 2)``.  Segment geometry
-comes from :mod:`topo` (``closest_parameter``, ``segment_point_distance``,
-``near_pairs``).
+comes from :mod:`topo.segments` (``closest_parameter``,
+``segment_point_distance``, ``segment_disk_candidates``,
+``segment_geometries``).
 """
 
 from __future__ import annotations
@@ -60,10 +61,11 @@ from typing import NamedTuple
 import numpy as np
 import shapely
 
-from topo import World, as_points
-from topo._segments import (
+from topo import (
+    World,
+    as_points,
     closest_parameter,
-    near_pairs,
+    segment_disk_candidates,
     segment_geometries,
     segment_point_distance,
 )
@@ -396,7 +398,7 @@ def los_constraint_pairs(world: World, qi, qj, margin: float):
 
     Notes
     -----
-    Candidate disks come from :func:`topo._segments.near_pairs` (a sound
+    Candidate disks come from :func:`topo.segments.segment_disk_candidates` (a sound
     bound: no pair within the margin is missed), then
     ``segment_point_distance`` and ``closest_parameter`` decide.  Sorted by
     link, then obstacle.
@@ -416,7 +418,7 @@ def los_constraint_pairs(world: World, qi, qj, margin: float):
     parts = []
     if len(world.disk_radii) and len(a):
         C, R = world.disk_centers, world.disk_radii
-        rows, cols, _ = near_pairs(a, b, C, R, m)
+        rows, cols, _ = segment_disk_candidates(a, b, C, R, m)
         if rows.size:
             A, B, Cc = a[rows], b[rows], C[cols]
             clear = segment_point_distance(A, B, Cc) - R[cols]
@@ -461,7 +463,7 @@ def _los_pairs_disks(a: np.ndarray, b: np.ndarray, C: np.ndarray, R: np.ndarray,
     The simulator's entry: links ``a``-``b`` (K, 2), disks ``C`` (M, 2),
     ``R`` (M,), margin ``m`` (float).
 
-    Every (link, disk) pair is measured (no :func:`topo._segments.near_pairs`
+    Every (link, disk) pair is measured (no :func:`topo.segments.segment_disk_candidates`
     prefilter, which is sound, so the pairs kept are the same) with the same
     formulas (pair by pair in Python floats for up to 64 pairs, see
     :func:`_near_disks_small`); returns ``link, disk, clearance, v_i, v_j`` in (link, disk)
@@ -482,7 +484,7 @@ def _los_pairs_disks(a: np.ndarray, b: np.ndarray, C: np.ndarray, R: np.ndarray,
 def _near_disks_small(a, b, C, R, m):
     """The (link, disk) pairs with clearance ``<= m``, pair by pair in Python.
 
-    :func:`topo._segments.segment_point_distance` minus the radius with the
+    :func:`topo.segments.segment_point_distance` minus the radius with the
     same float64 operations in the same order (no fused operations, a
     correctly rounded square root), so the same clearances; in (link, disk)
     order, as ``numpy.nonzero`` gives them.

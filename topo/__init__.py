@@ -16,6 +16,7 @@ from . import (
     homotopy,
     links,
     predicates,
+    segments,
     words,
     worlds,
 )
@@ -28,6 +29,7 @@ from .events import *  # noqa: F403
 from .homotopy import *  # noqa: F403
 from .links import *  # noqa: F403
 from .predicates import *  # noqa: F403
+from .segments import *  # noqa: F403
 from .words import *  # noqa: F403
 from .worlds import *  # noqa: F403
 from .worlds import as_points  # noqa: F401  (not public: kept for old imports)
@@ -45,6 +47,7 @@ __all__ = list(
             homotopy,
             links,
             predicates,
+            segments,
             words,
             worlds,
         )

@@ -1,14 +1,20 @@
-"""Vectorized segment kernels: distances, closest parameters, polynomial roots.
+"""Vectorized segment kernels: disk margins, polygon hits, polynomial roots.
 
 Private helpers shared by :mod:`topo.links` and :mod:`topo.events`.  Every
 function broadcasts over leading axes; points are arrays whose last axis has
-length 2.
+length 2.  The public primitives (closest parameters, point distances, the
+disk candidate bound, segment geometries) live in :mod:`topo.segments` and
+are re-exported here under their old names (``near_pairs`` is
+:func:`topo.segments.segment_disk_candidates`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import shapely
+
+from .segments import closest_parameter, segment_geometries, segment_point_distance
+from .segments import segment_disk_candidates as near_pairs
 
 __all__ = [
     "cross2",
@@ -34,107 +40,6 @@ def cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def closest_parameter(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Parameter ``s`` in [0, 1] of the point of segment a-b closest to ``p``.
-
-    A zero-length segment gives ``s = 0``.
-
-    Examples
-    --------
-    >>> float(closest_parameter(np.zeros(2), np.array([2.0, 0.0]), np.array([1.5, 3.0])))
-    0.75
-    """
-    d = b - a
-    dd = np.sum(d * d, axis=-1)
-    w = np.sum((p - a) * d, axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(dd > 0, w / np.where(dd > 0, dd, 1.0), 0.0)
-    return np.clip(s, 0.0, 1.0)
-
-
-def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Euclidean distance from ``p`` to the closed segment a-b (broadcasting).
-
-    Closed form: when the foot of the perpendicular falls strictly inside the
-    segment the distance is ``|cross(b - a, p - a)| / |b - a|`` (accurate for
-    tangent configurations); otherwise the distance to the nearer endpoint.
-    Zero-length segments are points.
-
-    Examples
-    --------
-    >>> a, b = np.array([-5.0, 1.0]), np.array([5.0, 1.0])
-    >>> float(segment_point_distance(a, b, np.zeros(2)))
-    1.0
-    >>> float(segment_point_distance(a, b, np.array([7.0, 1.0])))
-    2.0
-    """
-    a, b, p = (np.asarray(x, dtype=float) for x in (a, b, p))
-    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
-    dx, dy = bx - ax, by - ay
-    dd = dx * dx + dy * dy
-    wx, wy = p[..., 0] - ax, p[..., 1] - ay
-    dot = wx * dx + wy * dy
-    inner = (dot > 0) & (dot < dd)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dl = np.abs(dx * wy - dy * wx) / np.sqrt(dd)
-    ex = np.where(dot <= 0, wx, p[..., 0] - bx)
-    ey = np.where(dot <= 0, wy, p[..., 1] - by)
-    return np.where(inner, dl, np.sqrt(ex * ex + ey * ey))
-
-
-def near_pairs(
-    a: np.ndarray,
-    b: np.ndarray,
-    centers: np.ndarray,
-    radii: np.ndarray,
-    slack=None,
-    chunk: int = 1 << 20,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(segment, disk) pairs whose margin might be ``<= slack``; cheap bound.
-
-    With midpoint ``m`` and half-length ``h`` every disk satisfies
-    ``dist(c, seg) - r >= |c - m| - h - r`` (lower bound) and
-    ``dist(c, seg) - r <= |c - m| - r`` (upper bound).  Returns ``rows, cols``
-    of the pairs with ``|c - m| - h - r <= slack`` (``slack`` scalar or per
-    segment; None means the upper bound itself, which keeps every disk that
-    can attain the minimum margin) and, per segment, the upper bound
-    ``min_k |c_k - m| - r_k``.  No pair whose margin is ``<= slack`` is left
-    out.
-
-    Examples
-    --------
-    >>> r, c, ub = near_pairs(np.array([[0.0, 0]]), np.array([[2.0, 0]]),
-    ...                       np.array([[1.0, 2], [9, 9]]), np.array([0.5, 1]), 1.0)
-    >>> r.tolist(), c.tolist(), ub.tolist()
-    ([0], [0], [1.5])
-    """
-    a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
-    n, m = len(a), len(radii)
-    mid = 0.5 * (a + b)
-    half = 0.5 * np.hypot(*(b - a).T)
-    if slack is not None:
-        slack = np.broadcast_to(np.asarray(slack, float), (n,))
-    ub = np.full(n, np.inf)
-    rows, cols = [np.zeros(0, int)], [np.zeros(0, int)]
-    step = max(1, chunk // max(m, 1))
-    rmax = float(np.max(np.abs(radii))) + float(np.max(np.abs(centers))) if m else 0.0
-    for s in range(0, n if m else 0, step):
-        sl = slice(s, s + step)
-        dx = centers[None, :, 0] - mid[sl, 0, None]
-        dy = centers[None, :, 1] - mid[sl, 1, None]
-        dc = np.sqrt(dx * dx + dy * dy)
-        dc -= radii[None, :]
-        ub[sl] = dc.min(axis=1)
-        lim = ub[sl] if slack is None else slack[sl]
-        # 1e-12 relative slack absorbs rounding of the bound itself
-        scale = np.abs(mid[sl]).max(axis=1) + half[sl] + rmax
-        tol = 1e-12 * (1 + scale + np.abs(np.where(np.isfinite(lim), lim, 0.0)))
-        r_, c_ = np.nonzero(dc <= (lim + tol + half[sl])[:, None])
-        rows.append(r_ + s)
-        cols.append(c_)
-    return np.concatenate(rows), np.concatenate(cols), ub
-
-
 def segment_disk_margin(
     a: np.ndarray, b: np.ndarray, centers: np.ndarray, radii: np.ndarray
 ) -> np.ndarray:
@@ -158,32 +63,6 @@ def segment_disk_margin(
     rows, cols, _ = near_pairs(a, b, centers, radii, None)
     marg = segment_point_distance(a[rows], b[rows], centers[cols]) - radii[cols]
     np.minimum.at(out, rows, marg)
-    return out
-
-
-def segment_geometries(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Shapely geometries of segments a-b, shape (N,): points where a == b.
-
-    Segments whose squared length underflows to 0 (length below ~1e-154)
-    are also represented by the point ``a``.
-
-    Examples
-    --------
-    >>> g = segment_geometries(np.array([[0.0, 0], [1, 1]]), np.array([[1.0, 0], [1, 1]]))
-    >>> [x.geom_type for x in g]
-    ['LineString', 'Point']
-    """
-    a = np.asarray(a, float).reshape(-1, 2)
-    b = np.asarray(b, float).reshape(-1, 2)
-    out = np.empty(len(a), dtype=object)
-    d = b - a
-    # a length whose square underflows is a point for GEOS (whose distance
-    # divides by the squared length): use the first endpoint
-    same = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] == 0
-    if np.any(~same):
-        out[~same] = shapely.linestrings(np.stack([a[~same], b[~same]], axis=1))
-    if np.any(same):
-        out[same] = shapely.points(a[same])
     return out
 
 
