@@ -78,6 +78,11 @@ def _dec_floats(x: Any) -> Any:
     return x
 
 
+def _num(x) -> str:
+    """A margin for people: 4 significant digits (other values as they are)."""
+    return f"{x:.4g}" if isinstance(x, int | float) else str(x)
+
+
 @dataclass(frozen=True)
 class Event:
     """Something that happened during a run.
@@ -355,8 +360,9 @@ class SimulationResult:
             f"links of G* kept throughout: "
             f"{'yes' if s['all_links_kept'] else 'NO'} ({s['n_links']} links)",
             f"events: {ev}",
-            f"min range margin {s['min_range_margin']}, min LOS margin "
-            f"{s['min_los_margin']}, min robot distance {s['min_robot_distance']}",
+            f"min range margin {_num(s['min_range_margin'])}, min LOS margin "
+            f"{_num(s['min_los_margin'])}, min robot distance "
+            f"{_num(s['min_robot_distance'])}",
             f"steps shortened: {s['shortened_steps']}; ticks without an "
             f"admissible direction (robot-ticks): {s['infeasible_ticks']}",
             f"links with an infeasible direction: own constraints with the "
