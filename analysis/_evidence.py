@@ -278,8 +278,11 @@ class _Edges:
             self.sid, self.bid = np.concatenate(sid), np.concatenate(bid)
 
     def crossings(self, a: np.ndarray, b: np.ndarray) -> list[tuple]:
-        """``navfn.crosses_separatrix`` of segment a-b, as ``(saddle, point,
-        branch, t)`` sorted by t (same predicates, edges concatenated once)."""
+        """``navfn.crosses_separatrix`` of segment a-b, sorted by ``t``.
+
+        The same predicates, with every function's separatrix edges
+        concatenated once; returns ``(saddle, point, branch, t)`` tuples.
+        """
         ab = b - a
         if not np.any(ab != 0) or not self.seps:
             return []
@@ -319,8 +322,11 @@ class _Edges:
 
 
 def link_crossings(s: Scenario, w: NavfnWork) -> list[list[dict[str, Any]]]:
-    """Per link: crossings of its start and goal segments with the
-    separatrices of both robots' functions (``navfn.crosses_separatrix``)."""
+    """Per link: its start and goal segments' separatrix crossings.
+
+    The separatrices are those of both robots' functions; the crossings are
+    :func:`navfn.crosses_separatrix`'s.
+    """
     edges: dict[int, _Edges] = {}
     out = []
     for i, j in s.links:
@@ -346,8 +352,10 @@ def link_crossings(s: Scenario, w: NavfnWork) -> list[list[dict[str, Any]]]:
 
 
 def link_same_side(s: Scenario, w: NavfnWork, usable: list[bool]) -> list[dict]:
-    """Per link: do the two pure descent flows pass every obstacle on the
-    same side?  ``lambda_ij = W_i e_f W_j^-1 e_o^-1`` (topo.same_side)."""
+    """Per link: whether the two pure descent flows pass obstacles on the same side.
+
+    The word is ``lambda_ij = W_i e_f W_j^-1 e_o^-1`` (:func:`topo.same_side`).
+    """
     out = []
     for (i, j), ok in zip(s.links, usable, strict=True):
         if not ok:

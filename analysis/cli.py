@@ -280,7 +280,7 @@ def check(
     k_intervals: bool,
     plot_file: Path | None,
 ) -> None:
-    """Feasibility report of SCENARIO: can it be solved, is it covered?
+    """Report whether SCENARIO can be solved and is covered.
 
     Runs every check (links at start and goal, homotopy of G*'s cycles,
     Remark 3.1, connectivity, navigation-function validity, separatrix

@@ -1,6 +1,8 @@
-"""Plain-data summaries of a scenario's graphs: the communication graph at
-start or goal (:func:`graph_summary`) and the homotopy check of G*'s cycles
-(:func:`cycles_summary`).  JSON-ready dicts; the CLI only formats them.
+"""Plain-data summaries of a scenario's graphs, as JSON-ready dicts.
+
+The communication graph at start or goal (:func:`graph_summary`) and the
+homotopy check of G*'s cycles (:func:`cycles_summary`); the CLI only formats
+them.
 """
 
 from __future__ import annotations

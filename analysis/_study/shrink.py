@@ -246,7 +246,7 @@ def shrink(
 
 
 def confirmed_counterexample(scenario: Scenario) -> bool:
-    """Is ``scenario`` covered and a confirmed failure (dt/2 rerun fails too)?
+    """Whether ``scenario`` is covered and a confirmed failure (dt/2 rerun too).
 
     The predicate :func:`analysis.study.search` shrinks with; it runs the
     default trial (:func:`analysis._study.trial.conjecture_trial`).
