@@ -583,7 +583,7 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
     for c in cx:
         add(f"### `{c['family']}` trial {c['trial']}")
         add("")
-        b, a = c["size_before"], c["size_after"]
+        b, a = tuple(c["size_before"]), tuple(c["size_after"])
         add(f"- size (robots, links, obstacles): {b} -> {a} after {c['steps']} kept "
             f"steps and {c['calls']} checks in {c['seconds']:.0f} s"
             + ("" if c["complete"] else
@@ -752,6 +752,11 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
         "as implemented here (margin mode, the paper's alpha, prioritised "
         "dropping); a different reading of the paper's control law might fare "
         "differently, which this study does not test.")  # fmt: skip
+    add("- **Per-link failures are not independent**: a link fails also when one "
+        "of its robots misses its goal, so one stalled run fails every link of the "
+        "robots that did not arrive; the per-link tables and the predictor counts "
+        "weigh large swarms' stalls heavily.  The trial-level tables do not have "
+        "this problem.")  # fmt: skip
     add("- **Discretisation**: a failure counts only when the dt/2 rerun fails too; "
         "a smaller dt could still clear some confirmed failures, and "
         "`infeasible_direction` events are counted per tick.")  # fmt: skip
@@ -834,6 +839,12 @@ def main(argv=None) -> int:
         "seconds": time.perf_counter() - t0,
         "workers": args.workers,
     }
+    run_file = out / "study" / "run.json"  # the run's own facts, kept for re-renders
+    if args.render_only and run_file.exists():
+        meta.update(json.loads(run_file.read_text(encoding="utf-8")))
+    else:
+        keep = ("when", "commit", "dirty", "seconds", "workers")
+        run_file.write_text(json.dumps({k: meta[k] for k in keep}), encoding="utf-8")
     text = render(data, cx, figs, out, meta)
     (out / "conjecture.md").write_text(text, encoding="utf-8")
     print(f"wrote {out / 'conjecture.md'} ({time.perf_counter() - t0:.0f} s)")
