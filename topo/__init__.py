@@ -6,20 +6,8 @@ of the modules' ``__all__``; the input helpers ``as_points`` and ``as_path``
 ``topo.worlds`` and ``topo.crossing``, and are not part of it.
 """
 
-from . import (
-    crossing,
-    cuts,
-    cycle_report,
-    cycles,
-    errors,
-    events,
-    homotopy,
-    links,
-    predicates,
-    segments,
-    words,
-    worlds,
-)
+from types import ModuleType as _ModuleType
+
 from .crossing import *  # noqa: F403
 from .cuts import *  # noqa: F403
 from .cycle_report import *  # noqa: F403
@@ -34,23 +22,11 @@ from .words import *  # noqa: F403
 from .worlds import *  # noqa: F403
 from .worlds import as_points  # noqa: F401  (not public: kept for old imports)
 
-__all__ = list(
-    dict.fromkeys(  # a name re-exported by two modules counts once
-        name
-        for mod in (
-            crossing,
-            cuts,
-            cycle_report,
-            cycles,
-            errors,
-            events,
-            homotopy,
-            links,
-            predicates,
-            segments,
-            words,
-            worlds,
-        )
-        for name in mod.__all__
-    )
-)
+# the public submodules (bound by the imports above), in name order; a name
+# re-exported by two modules counts once
+_MODULES = [
+    v
+    for k, v in sorted(globals().items())
+    if isinstance(v, _ModuleType) and k[0] != "_"
+]
+__all__ = list(dict.fromkeys(name for mod in _MODULES for name in mod.__all__))
