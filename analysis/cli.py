@@ -128,6 +128,31 @@ def _format_graph(name: str, g: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _print_summary(
+    scenario: Path,
+    as_json: bool,
+    summarize: Callable[[Scenario], dict[str, Any]],
+    fmt: Callable[[str, dict[str, Any]], str],
+) -> None:
+    """Load SCENARIO and print ``summarize(s)``: JSON, or ``fmt(file name, it)``."""
+    summary = summarize(load(scenario))
+    if as_json:
+        emit_json(summary)
+    else:
+        click.echo(fmt(scenario.name, summary))
+
+
+def _file_option(flag: str, dest: str, help: str) -> Callable[[F], F]:
+    """An optional output ``FILE`` option, passed as ``dest`` (None: not given)."""
+    return click.option(
+        flag,
+        dest,
+        type=click.Path(path_type=Path, dir_okay=False),
+        default=None,
+        help=help,
+    )
+
+
 @click.group()
 @click.version_option(package_name="swarmlink")
 def main() -> None:
@@ -193,12 +218,7 @@ def graph(scenario: Path, at: str, as_json: bool) -> None:
       swarmlink graph examples/fig7.json --at goal
       swarmlink graph examples/fig8.json --json
     """
-    s = load(scenario)
-    g = graph_summary(s, at)
-    if as_json:
-        emit_json(g)
-    else:
-        click.echo(_format_graph(scenario.name, g))
+    _print_summary(scenario, as_json, lambda s: graph_summary(s, at), _format_graph)
 
 
 def _format_cycles(name: str, r: dict[str, Any]) -> str:
@@ -243,12 +263,7 @@ def cycles(scenario: Path, as_json: bool) -> None:
     Example:
       swarmlink cycles examples/fig8.json --json
     """
-    s = load(scenario)
-    r = cycles_summary(s)
-    if as_json:
-        emit_json(r)
-    else:
-        click.echo(_format_cycles(scenario.name, r))
+    _print_summary(scenario, as_json, cycles_summary, _format_cycles)
 
 
 @main.command()
@@ -265,12 +280,10 @@ def cycles(scenario: Path, as_json: bool) -> None:
     is_flag=True,
     help="Also compute each robot's valid k intervals (slower).",
 )
-@click.option(
+@_file_option(
     "--plot",
     "plot_file",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Draw the world, G*, cycles and offending separatrices to FILE.",
+    "Draw the world, G*, cycles and offending separatrices to FILE.",
 )
 @handle_errors
 def check(
@@ -319,26 +332,16 @@ def check(
 
 @main.command()
 @scenario_argument
-@click.option(
-    "--out",
-    "out_file",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Save the run: .json (swarmlink.run/1) or .npz.",
-)
-@click.option(
+@_file_option("--out", "out_file", "Save the run: .json (swarmlink.run/1) or .npz.")
+@_file_option(
     "--plot",
     "plot_file",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Draw the trajectories with snapshots to FILE (PNG, PDF, SVG).",
+    "Draw the trajectories with snapshots to FILE (PNG, PDF, SVG).",
 )
-@click.option(
+@_file_option(
     "--animate",
     "anim_file",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Write an animation: .gif (Pillow) or .mp4 (imageio-ffmpeg).",
+    "Write an animation: .gif (Pillow) or .mp4 (imageio-ffmpeg).",
 )
 @click.option("--mode", type=click.Choice(["margin", "paper"]), default=None)
 @click.option("--method", type=click.Choice(["paper", "goal_closest"]), default=None)
@@ -415,19 +418,11 @@ def _write_outputs(r: Any, s: Scenario, out_file, plot_file, anim_file) -> None:
         if out_file is not None:
             r.save(out_file)
         if plot_file is not None or anim_file is not None:
-            import matplotlib
-
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-
+            _use_agg()
             from .plot import animate, plot_run
 
             if plot_file is not None:
-                ax = plot_run(r, s)
-                try:
-                    ax.figure.savefig(plot_file, dpi=130, bbox_inches="tight")
-                finally:
-                    plt.close(ax.figure)
+                _save_figure(plot_run(r, s), plot_file)
             if anim_file is not None:
                 animate(r, s, anim_file)
     except (OSError, ValueError) as exc:
@@ -436,18 +431,29 @@ def _write_outputs(r: Any, s: Scenario, out_file, plot_file, anim_file) -> None:
 
 def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
     """Draw :func:`analysis.plot.plot_report` to ``path`` (bad path: exit 2)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    _use_agg()
     from .plot import plot_report
 
     ax = plot_report(rep, s)
     try:
-        ax.figure.savefig(path, dpi=130, bbox_inches="tight")
+        _save_figure(ax, path)
     except (OSError, ValueError) as exc:
         raise BadInput(f"--plot: {exc}") from None
+
+
+def _use_agg() -> None:
+    """Select matplotlib's non-interactive Agg backend (before drawing)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+
+def _save_figure(ax: Any, path: Path) -> None:
+    """Save the figure of ``ax`` to ``path`` (130 dpi, tight) and close it."""
+    import matplotlib.pyplot as plt
+
+    try:
+        ax.figure.savefig(path, dpi=130, bbox_inches="tight")
     finally:
         plt.close(ax.figure)
 

@@ -24,6 +24,7 @@ batched across robots, and shared by the checks (see
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -277,25 +278,31 @@ def _links_check(s: Scenario, name: str, at: str, states: list[dict]) -> Check:
         return Check(
             name, "pass", f"all {len(s.links)} links hold (range and line of sight)"
         )
-    parts = []
-    for (i, j), st in bad[:5]:
-        why = []
+
+    def why(bad_link: tuple) -> str:
+        (i, j), st = bad_link
+        reasons = []
         if not st["in_range"]:
-            why.append(f"range {st['distance']:.4g} > rho_max {s.rho_max:g}")
+            reasons.append(f"range {st['distance']:.4g} > rho_max {s.rho_max:g}")
         if not st["line_of_sight"]:
-            why.append(
+            reasons.append(
                 "line of sight blocked by obstacle "
                 + ", ".join(map(str, st["blocking"]))
             )
-        parts.append(f"({i}, {j}) {' and '.join(why)}")
-    more = f"; {len(bad) - 5} more" if len(bad) > 5 else ""
+        return f"({i}, {j}) {' and '.join(reasons)}"
+
     return Check(
         name,
         "fail",
         f"{len(bad)} of {len(s.links)} links do not hold at the {at}: "
-        + "; ".join(parts)
-        + more,
+        + _first_five(bad, why),
     )
+
+
+def _first_five(items: list, describe: Callable[[Any], str]) -> str:
+    """``describe`` of the first five items, ``"; "``-joined, then how many more."""
+    more = f"; {len(items) - 5} more" if len(items) > 5 else ""
+    return "; ".join(describe(x) for x in items[:5]) + more
 
 
 def _cycle_checks(cyc: dict[str, Any]) -> tuple[Check, Check]:
@@ -401,11 +408,11 @@ def _robot_check(robots: list[dict]) -> Check:
             f"all {len(robots)} robots: the function is valid at its k and the "
             "descent from the start reaches the goal",
         )
-    parts = []
-    for r in bad[:5]:
-        parts.append(f"robot {r['i']} (k={r['k']:g}): " + ", ".join(r["reasons"]))
-    more = f"; {len(bad) - 5} more" if len(bad) > 5 else ""
-    return Check("navfn_validity", "fail", "; ".join(parts) + more)
+
+    def why(r: dict) -> str:
+        return f"robot {r['i']} (k={r['k']:g}): " + ", ".join(r["reasons"])
+
+    return Check("navfn_validity", "fail", _first_five(bad, why))
 
 
 def _crossing_check(s: Scenario, links: list[dict]) -> Check:
@@ -419,20 +426,20 @@ def _crossing_check(s: Scenario, links: list[dict]) -> Check:
             f"no start or goal segment of the {len(links)} links crosses a "
             "stable manifold of its robots' functions",
         )
-    parts = []
-    for lk in bad[:5]:
+
+    def why(lk: dict) -> str:
         c = lk["crossings"][0]
-        parts.append(
+        return (
             f"({lk['i']}, {lk['j']}) {c['segment']} segment crosses the separatrix "
             f"of robot {c['function']}'s saddle at "
             f"[{c['saddle'][0]:.4g}, {c['saddle'][1]:.4g}] (obstacle {c['obstacle']})"
             f" at [{c['point'][0]:.4g}, {c['point'][1]:.4g}]"
         )
-    more = f"; {len(bad) - 5} more" if len(bad) > 5 else ""
+
     return Check(
         "separatrix_crossing",
         "fail",
-        f"{len(bad)} of {len(links)} links: " + "; ".join(parts) + more,
+        f"{len(bad)} of {len(links)} links: " + _first_five(bad, why),
     )
 
 
