@@ -183,6 +183,24 @@ run_study(sys.argv[1], "tiny", int(sys.argv[2]), 5, workers=2, trial=null_trial,
 """
 
 
+def wait_for_trials(db, n: int, timeout: float = 60.0) -> int:
+    """Poll ``db`` (written by another process) until it holds ``n`` trial rows.
+
+    Returns the last count seen (below ``n`` when ``timeout`` s ran out).
+    """
+    deadline = time.monotonic() + timeout
+    done = 0
+    while time.monotonic() < deadline and done < n:
+        time.sleep(0.1)
+        if db.exists():
+            try:
+                with sqlite3.connect(db, timeout=5) as c:
+                    done = c.execute("SELECT count(*) FROM trials").fetchone()[0]
+            except sqlite3.OperationalError:
+                pass
+    return done
+
+
 def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     db = tmp_path / "killed.db"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -190,16 +208,7 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
         [sys.executable, "-c", SCRIPT, str(db), "20", "0.1"], cwd=ROOT, env=env
     )
     try:
-        deadline = time.monotonic() + 60
-        done = 0
-        while time.monotonic() < deadline and done < 5:
-            time.sleep(0.1)
-            if db.exists():
-                try:
-                    with sqlite3.connect(db, timeout=5) as c:
-                        done = c.execute("SELECT count(*) FROM trials").fetchone()[0]
-                except sqlite3.OperationalError:
-                    pass
+        done = wait_for_trials(db, 5)
         assert 5 <= done < 20, done
         p.send_signal(signal.SIGKILL)
         p.wait(10)
@@ -252,16 +261,7 @@ def test_ctrl_c_stops_cleanly_and_keeps_rows(tmp_path):
         start_new_session=True,  # its own process group, like a terminal job
     )
     try:
-        deadline = time.monotonic() + 60
-        done = 0
-        while time.monotonic() < deadline and done < 3:
-            time.sleep(0.1)
-            if db.exists():
-                try:
-                    with sqlite3.connect(db, timeout=5) as c:
-                        done = c.execute("SELECT count(*) FROM trials").fetchone()[0]
-                except sqlite3.OperationalError:
-                    pass
+        wait_for_trials(db, 3)
         os.killpg(p.pid, signal.SIGINT)  # Ctrl-C reaches the whole group
         out, _ = p.communicate(timeout=30)
     finally:
