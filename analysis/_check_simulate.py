@@ -10,7 +10,11 @@ e_ij in G*, ... a feasible direction always exists"; Sect. V-C and Fig. 6
 reason about one pair), so a robot with several links whose goal is
 infeasible only with all of them together (*joint* infeasibility) does not
 contradict it: that is reported as ``joint_infeasible_links``, not as a
-counterexample.  A candidate is rerun at ``dt / 2`` (the simulator certifies
+counterexample.  A failing run is no candidate when a covered link starts or
+ends inside a margin band of margin mode (:func:`analysis.margin_band_links`:
+``d > rho_max - range_margin`` or ``clearance < los_margin``): margin mode
+cannot enter the band, so such a failure says nothing about the paper's law;
+the links are reported as ``margin_band_links``.  A candidate is rerun at ``dt / 2`` (the simulator certifies
 each step exactly, so dt is the one discretisation parameter).  Only when the
 rerun fails too is it a confirmed counterexample; otherwise it is reported
 as a discretisation artefact.
@@ -168,6 +172,19 @@ def attach_simulation(report, s) -> None:
     if not failed:
         sim["note"] = "the run agrees with the conjecture (success)" + _joint_note(
             first
+        )
+        return
+    band = [b for b in analysis.margin_band_links(s) if tuple(b["link"]) in covered]
+    if band:
+        sim["margin_band_links"] = band
+        sim["note"] = (
+            f"not a counterexample: the run fails ({_failure(first)}), but "
+            + "; ".join(
+                f"link ({b['link'][0]}, {b['link'][1]}) {b['at']}s inside the "
+                f"{b['reason']} margin band ({b['value']:.4g} vs {b['bound']:.4g})"
+                for b in band
+            )
+            + ", which margin mode cannot enter (analysis.margin_band_links)"
         )
         return
     sim["candidate"] = True

@@ -6,7 +6,11 @@ the order, process or host in which it is drawn.  Drawing is rejection
 sampling: a candidate is kept only when its obstacles are disjoint and inside
 the workspace with a gap, every start and goal is free with a clearance, and
 every desired link holds (range and line of sight) both at the start and at
-the goal, i.e. ``G* ⊆ G(q°)`` and ``G* ⊆ G(qᶠ)``.
+the goal, i.e. ``G* ⊆ G(q°)`` and ``G* ⊆ G(qᶠ)``, and holds there with margin
+mode's margins (distance at most ``rho_max - range_margin``, clearance at
+least ``los_margin``): margin mode cannot enter those bands, so a problem
+that starts or ends inside one would fail for margin mode's own reasons
+(:func:`analysis.margin_band_links`).
 
 Geometry of a draw (placement ``"clusters"``): the obstacles fill a disk of
 radius ``field_radius`` around the workspace centre; the start cluster sits at
@@ -244,6 +248,16 @@ def _attempt(f: Family, rng: np.random.Generator):
         return None
     pick = sorted(rng.choice(len(both), size=extra, replace=False).tolist())
     links = sorted(tree_set | {both[i] for i in pick})
+    # every link of G* holds with margin mode's margins at both ends, so that
+    # margin mode can reach the goal at all (analysis.margin_band_links)
+    ctl = Control(**f.control)
+    for g in (g0, g1):
+        for e in links:
+            attr = g.edges[e]
+            if attr["distance"] > f.rho_max - ctl.range_margin:
+                return None
+            if attr["clearance"] < ctl.los_margin:
+                return None
     return world, starts, goals, links
 
 

@@ -13,6 +13,10 @@ reported with its exact time and depth.
 
 from __future__ import annotations
 
+import numpy as np
+
+from topo import comm_graph
+
 from ._sim.certify import StepCheck
 from ._sim.controller import Controller
 from ._sim.loop import LinksBrokenAtStart, run
@@ -20,6 +24,7 @@ from ._sim.result import EVENT_KINDS, OUTCOMES, RUN_SCHEMA, Event, SimulationRes
 
 __all__ = [
     "simulate",
+    "margin_band_links",
     "Controller",
     "SimulationResult",
     "Event",
@@ -113,3 +118,60 @@ def simulate(
         tol=tol,
         progress=progress,
     )
+
+
+def margin_band_links(scenario) -> list[dict]:
+    """Links of G* that start or end inside a margin band of margin mode.
+
+    Margin mode keeps a link's distance from growing once it is at least
+    ``rho_max - control.range_margin``, and its clearance from shrinking once
+    it is at most ``control.los_margin``.  A link whose start or goal lies
+    strictly inside such a band (``d > rho_max - range_margin`` or
+    ``clearance < los_margin``) asks margin mode for a configuration it can
+    only reach along the band's edge: a failed margin-mode run on such a
+    problem says nothing about the paper's law (whose potentials wake only
+    at ``rho_max`` and at the loss of line of sight), so ``swarmlink check
+    --simulate`` and the studies do not count it as a counterexample.
+
+    Parameters
+    ----------
+    scenario : analysis.Scenario
+
+    Returns
+    -------
+    list of dict
+        One entry per (link, end, condition): ``link`` ``[i, j]``, ``at``
+        (``"start"`` or ``"goal"``), ``reason`` (``"range"`` or ``"line of
+        sight"``), ``value`` (the distance or the clearance) and ``bound``
+        (``rho_max - range_margin`` or ``los_margin``).  Links that do not
+        hold at all are left to the feasibility report.
+
+    Examples
+    --------
+    >>> from analysis import Scenario
+    >>> from topo import Disk, SphereWorld
+    >>> s = Scenario(SphereWorld(Disk([0, 0], 10)), [[0, 0], [2.95, 0]],
+    ...              [[0, 5], [2.0, 5]], [(0, 1)], 3.0)
+    >>> margin_band_links(s)
+    [{'link': [0, 1], 'at': 'start', 'reason': 'range', 'value': 2.95, 'bound': 2.9}]
+    """
+    c = scenario.control
+    out: list[dict] = []
+    if not len(scenario.links):
+        return out
+    for at, pos in (("start", scenario.starts), ("goal", scenario.goals)):
+        g = comm_graph(scenario.world, np.asarray(pos, float), scenario.rho_max)
+        for i, j in scenario.links:
+            i, j = int(i), int(j)
+            if not g.has_edge(i, j):
+                continue
+            e = g.edges[i, j]
+            band = scenario.rho_max - c.range_margin
+            if e["distance"] > band:
+                out.append({"link": [i, j], "at": at, "reason": "range",
+                            "value": float(e["distance"]), "bound": band})  # fmt: skip
+            if e["clearance"] < c.los_margin:
+                out.append({"link": [i, j], "at": at, "reason": "line of sight",
+                            "value": float(e["clearance"]),
+                            "bound": c.los_margin})  # fmt: skip
+    return out

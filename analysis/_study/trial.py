@@ -221,7 +221,10 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
             same_side=None if same[k] is None else bool(same[k]),
         )
     failed = _fails(first)
-    candidate = row["verdict"] in ("covered", "open") and failed
+    # a failure on a problem that starts or ends inside a margin band is
+    # margin mode's own limit, not the conjecture's (analysis.margin_band_links)
+    band = analysis.margin_band_links(scenario)
+    candidate = row["verdict"] in ("covered", "open") and failed and not band
     row["candidate"] = candidate
     if candidate:
         dt = first["dt"] / 2
