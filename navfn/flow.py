@@ -124,17 +124,8 @@ def flow_paths(nf, starts, tol: float = 1e-8, *, refine: int = 4) -> list[np.nda
 
     Parameters
     ----------
-    nf : NavigationFunction, sequence of NavigationFunction or NavigationFunctions
-        One function for all starts, or one per start (all in the same world;
-        they may differ in goal and ``k``).
-    starts : array_like, shape (n, 2)
-        Start points, strictly in free space.
-    tol : float
-        Integration tolerance (relative to the workspace radius ``R0``).  The
-        goal (or a minimum) counts as reached within ``1e-2 sqrt(tol) R0``,
-        where the rest of the path is straight to ``O(tol R0)``.
-    refine : int
-        Polyline points per integration step.
+    nf, starts, tol, refine
+        As ``nfs``, ``starts``, ``tol`` and ``refine`` of :func:`trace_flows`.
 
     Returns
     -------

@@ -365,13 +365,8 @@ def k_transitions(world, goal, k_lo: float, k_hi: float, *, probe_ratio=1.25):
 
     Parameters
     ----------
-    world : topo.SphereWorld
-    goal : array_like, shape (2,)
-    k_lo, k_hi : float
-        ``0 < k_lo < k_hi``.
-    probe_ratio : float, optional
-        Ratio between consecutive ``k`` where critical points are searched
-        afresh to seed new branches (see :func:`valid_k_intervals`).
+    world, goal, k_lo, k_hi, probe_ratio
+        As in :func:`valid_k_intervals`.
 
     Returns
     -------

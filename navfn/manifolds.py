@@ -298,12 +298,8 @@ def separatrices_many(
 
     Parameters
     ----------
-    nfs : sequence of NavigationFunction, or NavigationFunctions
-    saddles : sequence of lists, optional
-        Per function, its saddles (CriticalPoint or positions); by default
-        those of :func:`navfn.critical_points`.
-    tol, refine
-        As in :func:`stable_manifold`.
+    nfs, saddles, tol, refine
+        As in :func:`trace_separatrices`.
 
     Returns
     -------
