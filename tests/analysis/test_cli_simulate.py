@@ -13,6 +13,8 @@ from analysis import Control, Scenario, SimulationResult, save_scenario
 from analysis.cli import main
 from topo import Disk, Polygon, SphereWorld, World
 
+from .test_simulate import range_case
+
 DISK = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
 
 
@@ -80,15 +82,7 @@ def test_negative_outcome_exits_3(deadlock):
 
 
 def test_paper_mode_link_lost_exits_3(tmp_path):
-    w = SphereWorld(Disk([0, 0], 20))
-    s = Scenario(
-        w,
-        [[0, 0], [2.5, 0]],
-        [[4.33, 2.5], [5.5, 0]],
-        [(0, 1)],
-        3.0,
-        Control(dt=0.05, max_time=25),
-    )
+    s = range_case()  # robot 1 runs ahead: paper mode loses the link
     r = run("simulate", write(tmp_path, s), "--mode", "paper")
     assert r.exit_code == 3
     assert "link_lost" in r.stdout and "deepest violation" in r.stdout

@@ -11,23 +11,16 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from analysis import Control, Scenario, simulate  # noqa: E402
+from analysis import simulate  # noqa: E402
 from analysis._plot_run import link_states  # noqa: E402
 from analysis.plot import animate, plot_run  # noqa: E402
-from topo import Disk, SphereWorld  # noqa: E402
+
+from .test_simulate import range_case  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def run():
-    w = SphereWorld(Disk([0, 0], 20))
-    s = Scenario(
-        w,
-        [[0, 0], [2.5, 0]],
-        [[4.33, 2.5], [5.5, 0]],
-        [(0, 1)],
-        3.0,
-        Control(dt=0.05, max_time=25),
-    )
+    s = range_case()  # robot 1 runs ahead: paper mode loses the link
     return s, simulate(s), simulate(s, mode="paper")
 
 
