@@ -56,7 +56,7 @@ from analysis.scenario import save_scenario  # noqa: E402
 
 SEED = 2026
 CONFIDENCE = 0.99
-FULL = {"tiny": 240, "paper-small": 60, "gauntlet": 60, "paper-large": 12}
+FULL = {"tiny": 800, "paper-small": 240, "gauntlet": 200, "paper-large": 60}
 QUICK = {"tiny": 3}
 EFFECT_OPEN = (
     "cycles_trivial",
@@ -829,7 +829,8 @@ def main(argv=None) -> int:
     snap = Path(analysis.__file__).resolve().parents[1]
     if (snap / "SNAPSHOT_COMMIT").exists():  # run from an exported copy
         commit = (snap / "SNAPSHOT_COMMIT").read_text().strip()[:7]
-        status = (snap / "SNAPSHOT_STATUS").read_text().strip()
+        st = snap / "SNAPSHOT_STATUS"  # optional: `git status` of the export
+        status = st.read_text().strip() if st.exists() else ""
     meta = {
         "quick": args.quick,
         "when": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
