@@ -760,6 +760,12 @@ def render(data: dict[str, dict], cx: list[dict], figs: list[Path], out: Path,
     add("- **Discretisation**: a failure counts only when the dt/2 rerun fails too; "
         "a smaller dt could still clear some confirmed failures, and "
         "`infeasible_direction` events are counted per tick.")  # fmt: skip
+    add("- **Margin bands**: the families draw only problems whose links hold "
+        "with margin mode's margins at both ends (`analysis.margin_band_links` "
+        "is empty), since margin mode never lets a link inside a band grow "
+        "longer or pass closer; problems whose links start or end within "
+        "`range_margin` of `rho_max` (or within `los_margin` of an obstacle) are "
+        "not sampled, and a failure on one would not count.")  # fmt: skip
     if meta["quick"]:
         add("- **This is the --quick run**: a handful of `tiny` trials to check "
             "that the report renders; its numbers mean nothing.")  # fmt: skip
