@@ -1,43 +1,32 @@
 """Vectorized clearances: robots, straight robot paths and link segments.
 
 Disk obstacles only (the simulator refuses polygon worlds).  Distances are
-the closed-form segment-point distances of :mod:`topo`; these functions are
-used for margins and for the cheap filter, never as the final word on a
-link (that is :func:`topo.links_broken_during`).
+closed-form, to the closest point of :func:`topo.closest_parameter`; these
+functions are used for margins and for the cheap filter, never as the final
+word on a link (that is :func:`topo.links_broken_during`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from topo import SphereWorld
+from topo import SphereWorld, closest_parameter
 
 __all__ = [
-    "closest_parameter",
     "segment_point_distance",
     "link_clearance",
     "path_hits",
 ]
 
 
-def closest_parameter(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Parameter in [0, 1] of the point of segment a-b closest to ``p``.
-
-    Examples
-    --------
-    >>> float(closest_parameter(np.zeros(2), np.array([2.0, 0]), np.array([1.5, 3])))
-    0.75
-    """
-    d = b - a
-    dd = np.sum(d * d, axis=-1)
-    w = np.sum((p - a) * d, axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(dd > 0, w / np.where(dd > 0, dd, 1.0), 0.0)
-    return np.clip(s, 0.0, 1.0)
-
-
 def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Distance from ``p`` to the closed segment a-b (broadcasting).
+
+    The foot-point form ``|a + s (b - a) - p|`` with ``s`` from
+    :func:`topo.closest_parameter`.  It is not :func:`topo.segment_point_distance`
+    (the cross-product form), which differs from it in the last bits; the link
+    tracker and its Python fast path (``loop._segment_point_distance_small``)
+    are bit-identical to this form, so the simulator keeps it.
 
     Examples
     --------
