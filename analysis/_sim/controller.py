@@ -419,8 +419,11 @@ class Controller:
         return out
 
     def _obstacle_normals(self, P: np.ndarray):
-        """:func:`analysis.obstacle_constraints` within ``max(los_margin,
-        max_speed dt)`` of each robot."""
+        """Obstacle half-planes of the robots near an obstacle.
+
+        :func:`analysis.obstacle_constraints` within ``max(los_margin,
+        max_speed dt)`` of each robot.
+        """
         from ..potentials import obstacle_constraints
 
         c = self.control

@@ -62,8 +62,10 @@ def link_clearance(world: SphereWorld, a: np.ndarray, b: np.ndarray) -> np.ndarr
 
 
 def _first_entry(p0, d, c, r, inside: bool) -> np.ndarray:
-    """First t in [0, 1] with |p0 + t d - c| = r (entering a disk, or leaving
-    the workspace disk when ``inside``); inf when it never happens."""
+    """First t in [0, 1] with |p0 + t d - c| = r, inf when it never happens.
+
+    That is entering a disk, or leaving the workspace disk when ``inside``.
+    """
     x = p0 - c
     a = np.sum(d * d, axis=-1)
     b = 2 * np.sum(x * d, axis=-1)
