@@ -51,9 +51,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kantorovich
 from .bounds import dir_bounds, eig_frame
 from .cells import cell_tests, parallelogram_dist
+from .kantorovich import root_cells
 from .points import grad_hess, newton, sym_eig_abs_min
 
 __all__: list[str] = []
@@ -158,7 +158,7 @@ def certify(
                 cand = cand[:0]
             if len(cand):
                 qc, gc, Hc = (a.take(cand, axis=0) for a in (qo, go, Ho))
-                ok, xr, Ar, er, sr = kantorovich.root_cells(ps, qc, gc, Hc, h, SLACK)
+                ok, xr, Ar, er, sr = root_cells(ps, qc, gc, Hc, h, SLACK)
                 roots.extend(zip(xr, Ar, er, strict=True))
                 covers.append(sr)
                 n_root += int(ok.sum())
