@@ -8,22 +8,35 @@ subcommands later issues add (``report``, ``simulate``, ``study``):
   stderr and no traceback;
 * :func:`load` - load a scenario or fail with :class:`BadInput`;
 * :func:`emit_json` - print a JSON object on stdout.
+
+They live in :mod:`analysis._clikit` (so that subcommand modules such as
+:mod:`analysis._study.cli` need not import this one) and are re-exported here.
 """
 
 from __future__ import annotations
 
-import functools
-import json
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
 import click
 
-from topo import InvalidWorldError, ScenarioError
-
+from ._clikit import (
+    BAD_INPUT_ERRORS,
+    EXIT_BAD_INPUT,
+    EXIT_COUNTEREXAMPLE,
+    EXIT_FINDING,
+    EXIT_OK,
+    BadInput,
+    emit_json,
+    handle_errors,
+    json_option,
+    load,
+    scenario_argument,
+)
+from ._study.cli import study
 from ._validate import one_line
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario
 from .summary import cycles_summary, graph_summary
 
 __all__ = [
@@ -41,67 +54,8 @@ __all__ = [
     "main",
 ]
 
-EXIT_OK = 0
-"""Success."""
-EXIT_BAD_INPUT = 2
-"""Bad input (invalid scenario, missing/unreadable file) or usage error."""
-EXIT_FINDING = 3
-"""A negative finding (``check``: verdict ``infeasible``)."""
-EXIT_COUNTEREXAMPLE = 4
-"""``check --simulate`` confirmed a counterexample to the conjecture."""
-
-BAD_INPUT_ERRORS: tuple[type[Exception], ...] = (ScenarioError, InvalidWorldError)
-"""Library errors that :func:`handle_errors` reports as bad input (exit 2)."""
 
 F = TypeVar("F", bound=Callable[..., Any])
-
-
-class BadInput(click.ClickException):
-    """Bad input: printed as one ``Error: FIELD.PATH: reason`` line, exit 2."""
-
-    exit_code = EXIT_BAD_INPUT
-
-    def __init__(self, message: str) -> None:
-        super().__init__(one_line(message))
-
-
-def handle_errors(func: F) -> F:
-    """Decorator: report :data:`BAD_INPUT_ERRORS` as :class:`BadInput` (exit 2)."""
-
-    @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return func(*args, **kwargs)
-        except BAD_INPUT_ERRORS as exc:
-            raise BadInput(str(exc)) from None
-
-    return wrapper  # type: ignore[return-value]
-
-
-# No ``exists=True``: click would print a multi-line usage error; the loader
-# reports a missing or unreadable file itself, in one line.
-scenario_argument = click.argument(
-    "scenario", metavar="SCENARIO", type=click.Path(path_type=Path)
-)
-"""Positional ``SCENARIO`` path (``.json``, ``.toml``; other suffixes: JSON)."""
-
-json_option = click.option(
-    "--json", "as_json", is_flag=True, help="Print one JSON object on stdout."
-)
-"""``--json`` flag, passed to the command as ``as_json``."""
-
-
-def load(path: Path) -> Scenario:
-    """Load a scenario for a subcommand; bad input raises :class:`BadInput`."""
-    try:
-        return load_scenario(path)
-    except BAD_INPUT_ERRORS as exc:
-        raise BadInput(str(exc)) from None
-
-
-def emit_json(obj: Any) -> None:
-    """Print ``obj`` as indented JSON on stdout (non-finite floats refused)."""
-    click.echo(json.dumps(obj, indent=2, allow_nan=False))
 
 
 def _format_graph(name: str, g: dict[str, Any]) -> str:
@@ -458,5 +412,4 @@ def _save_figure(ax: Any, path: Path) -> None:
         plt.close(ax.figure)
 
 
-# registers ``swarmlink study`` on ``main`` (it needs the helpers above)
-from ._study import cli as _study_cli  # noqa: E402, F401
+main.add_command(study)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..cli import EXIT_FINDING, BadInput, emit_json, handle_errors, main
+from .._clikit import EXIT_FINDING, BadInput, emit_json, handle_errors
 from ..families import FAMILIES, SamplingError, get_family, sample_scenario
 from ..scenario import save_scenario
 from .storage import StudyMismatch
@@ -272,6 +272,3 @@ def search_cmd(family, budget, seed, out, workers):
     if not found:
         click.echo(f"no confirmed counterexample in {budget} trials")
         sys.exit(EXIT_FINDING)
-
-
-main.add_command(study)

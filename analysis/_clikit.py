@@ -1,0 +1,98 @@
+"""Pieces every ``swarmlink`` subcommand shares (re-exported by analysis.cli).
+
+Exit statuses, the bad-input decorator and exception, the ``SCENARIO``
+argument and ``--json`` option, the scenario loader and the JSON printer.
+Subcommand modules (:mod:`analysis.cli`, :mod:`analysis._study.cli`) import
+them from here, so neither imports the other's module for them.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+from topo import InvalidWorldError, ScenarioError
+
+from ._validate import one_line
+from .scenario import Scenario, load_scenario
+
+__all__ = [
+    "EXIT_OK",
+    "EXIT_BAD_INPUT",
+    "EXIT_FINDING",
+    "EXIT_COUNTEREXAMPLE",
+    "BAD_INPUT_ERRORS",
+    "BadInput",
+    "handle_errors",
+    "scenario_argument",
+    "json_option",
+    "load",
+    "emit_json",
+]
+
+EXIT_OK = 0
+"""Success."""
+EXIT_BAD_INPUT = 2
+"""Bad input (invalid scenario, missing/unreadable file) or usage error."""
+EXIT_FINDING = 3
+"""A negative finding (``check``: verdict ``infeasible``)."""
+EXIT_COUNTEREXAMPLE = 4
+"""``check --simulate`` confirmed a counterexample to the conjecture."""
+
+BAD_INPUT_ERRORS: tuple[type[Exception], ...] = (ScenarioError, InvalidWorldError)
+"""Library errors that :func:`handle_errors` reports as bad input (exit 2)."""
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+class BadInput(click.ClickException):
+    """Bad input: printed as one ``Error: FIELD.PATH: reason`` line, exit 2."""
+
+    exit_code = EXIT_BAD_INPUT
+
+    def __init__(self, message: str) -> None:
+        super().__init__(one_line(message))
+
+
+def handle_errors(func: F) -> F:
+    """Decorator: report :data:`BAD_INPUT_ERRORS` as :class:`BadInput` (exit 2)."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except BAD_INPUT_ERRORS as exc:
+            raise BadInput(str(exc)) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+# No ``exists=True``: click would print a multi-line usage error; the loader
+# reports a missing or unreadable file itself, in one line.
+scenario_argument = click.argument(
+    "scenario", metavar="SCENARIO", type=click.Path(path_type=Path)
+)
+"""Positional ``SCENARIO`` path (``.json``, ``.toml``; other suffixes: JSON)."""
+
+json_option = click.option(
+    "--json", "as_json", is_flag=True, help="Print one JSON object on stdout."
+)
+"""``--json`` flag, passed to the command as ``as_json``."""
+
+
+def load(path: Path) -> Scenario:
+    """Load a scenario for a subcommand; bad input raises :class:`BadInput`."""
+    try:
+        return load_scenario(path)
+    except BAD_INPUT_ERRORS as exc:
+        raise BadInput(str(exc)) from None
+
+
+def emit_json(obj: Any) -> None:
+    """Print ``obj`` as indented JSON on stdout (non-finite floats refused)."""
+    click.echo(json.dumps(obj, indent=2, allow_nan=False))
