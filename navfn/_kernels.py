@@ -236,6 +236,57 @@ def grad_log_beta(geo: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return out, ok
 
 
+def log_beta_derivs(q, w0, sums, hess: bool):
+    """``grad log beta`` (N, 2) and its Hessian (N, 2, 2) | None from term sums.
+
+    The one place where the derivatives of ``log beta`` are assembled: from
+    the workspace's ``w0 = 2 / beta_0`` (N,) and the obstacle sums ``sums =
+    (sw, sx, sy, sxx, syy, sxy)`` (each (N,)) of ``w_j = 2 / beta_j``,
+    ``w_j (q - c_j)`` (x and y) and the products of those, or ``None``
+    without obstacles.  ``grad log beta = -w0 q + sum_j w_j (q - c_j)`` and
+    ``d2 log beta = -w0 I - w0^2 q q^T + sum_j (w_j I - w_j^2 (q - c_j)
+    (q - c_j)^T)``.  :func:`derivs` sums the terms row-major over blocks,
+    the certificate obstacle-major at its cell centres.
+    """
+    g = q * (-w0)[:, None]
+    if sums is not None:
+        sw, sx, sy, sxx, syy, sxy = sums
+        g[:, 0] += sx
+        g[:, 1] += sy
+    if not hess:
+        return g, None
+    h = np.empty((len(q), 2, 2))
+    ww = w0 * w0
+    h[:, 0, 0] = -w0 - ww * q[:, 0] ** 2
+    h[:, 1, 1] = -w0 - ww * q[:, 1] ** 2
+    h[:, 0, 1] = -ww * q[:, 0] * q[:, 1]
+    if sums is not None:
+        h[:, 0, 0] += sw - sxx
+        h[:, 1, 1] += sw - syy
+        h[:, 0, 1] -= sxy
+    h[:, 1, 0] = h[:, 0, 1]
+    return g, h
+
+
+def psi_derivs(d, gam, k, gb, hb):
+    """``(grad log gamma, grad psi, Hessian of psi | None)`` from log beta's.
+
+    ``psi = k log gamma - log beta`` with ``d = q - q_f`` (N, 2), ``gam =
+    |d|^2``; ``k`` a scalar or one per row.  ``hb`` is reused in place.
+    """
+    gl = 2.0 * d / gam[:, None]
+    gpsi = _col(k) * gl - gb
+    if hb is None:
+        return gl, gpsi, None
+    hpsi = np.negative(hb, out=hb)
+    ik = 2.0 * k / gam
+    hpsi[:, 0, 0] += ik
+    hpsi[:, 1, 1] += ik
+    k3 = k if np.ndim(k) == 0 else np.asarray(k)[:, None, None]
+    hpsi -= k3 * gl[:, :, None] * gl[:, None, :]
+    return gl, gpsi, hpsi
+
+
 def derivs(
     geo: Geometry, q: np.ndarray, hess: bool, *, logs: bool = True, scale: bool = False
 ):
@@ -252,17 +303,12 @@ def derivs(
     ok = b0 > 0
     lb = np.log(np.abs(b0)) if logs else None
     w0 = 2.0 / b0
-    g = q * (-w0)[:, None]
-    h = None
-    if hess:
-        h = np.empty((n, 2, 2))
-        ww = w0 * w0
-        h[:, 0, 0] = -w0 - ww * q[:, 0] ** 2
-        h[:, 1, 1] = -w0 - ww * q[:, 1] ** 2
-        h[:, 0, 1] = -ww * q[:, 0] * q[:, 1]
     if scale:
         clear = geo.R0 - d0
         tabs = w0 * d0
+    sums = None
+    if len(geo.radii):
+        sums = np.empty((6 if hess else 3, n))
     for s in range(0, n if len(geo.radii) else 0, CHUNK):
         e = min(n, s + CHUNK)
         dx = q[s:e, 0, None] - geo.cc[None, :, 0]
@@ -276,18 +322,19 @@ def derivs(
             lb[s:e] += np.log(np.abs(bj)).sum(axis=1)
         w = 2.0 / bj
         wx, wy = w * dx, w * dy
-        g[s:e, 0] += wx.sum(axis=1)
-        g[s:e, 1] += wy.sum(axis=1)
+        wx.sum(axis=1, out=sums[1, s:e])
+        wy.sum(axis=1, out=sums[2, s:e])
         if hess:
-            ws = w.sum(axis=1)
-            h[s:e, 0, 0] += ws - (wx * wx).sum(axis=1)
-            h[s:e, 1, 1] += ws - (wy * wy).sum(axis=1)
-            h[s:e, 0, 1] -= (wx * wy).sum(axis=1)
+            w.sum(axis=1, out=sums[0, s:e])
+            (wx * wx).sum(axis=1, out=sums[3, s:e])
+            (wy * wy).sum(axis=1, out=sums[4, s:e])
+            (wx * wy).sum(axis=1, out=sums[5, s:e])
         if scale:
             np.minimum(clear[s:e], dmin, out=clear[s:e])
             tabs[s:e] += (w * dj).sum(axis=1)
-    if hess:
-        h[:, 1, 0] = h[:, 0, 1]
+    if sums is not None and not hess:
+        sums = (None, sums[1], sums[2], None, None, None)
+    g, h = log_beta_derivs(q, w0, sums, hess)
     return lb, g, h, ok, ((clear, tabs) if scale else None)
 
 
@@ -374,21 +421,11 @@ def evaluate(
     with np.errstate(divide="ignore", invalid="ignore"):
         lb, gb, hb, ok, extra = derivs(geo, q, hess, logs=value, scale=scale)
         d = q - gc
-        kc = _col(k)
         gam = d[:, 0] ** 2 + d[:, 1] ** 2
         if value:
             lg = np.log(gam)
             psi = k * lg - lb
-        gl = 2.0 * d / gam[:, None]
-        gpsi = kc * gl - gb
-        hpsi = None
-        if hess:
-            hpsi = -hb
-            ik = 2.0 * k / gam
-            hpsi[:, 0, 0] += ik
-            hpsi[:, 1, 1] += ik
-            k3 = k if np.ndim(k) == 0 else np.asarray(k)[:, None, None]
-            hpsi -= k3 * gl[:, :, None] * gl[:, None, :]
+        _, gpsi, hpsi = psi_derivs(d, gam, k, gb, None if hb is None else hb.copy())
         if scale:
             clear, tb = extra
             tabs = 2.0 * k / np.sqrt(gam) + tb
@@ -509,6 +546,7 @@ def newton(
     clamp: bool = False,
     max_step: float = np.inf,
     nan_failed: bool = False,
+    start: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The one batched Newton iteration on ``grad psi = 0`` (centred coordinates).
 
@@ -529,6 +567,10 @@ def newton(
         keep their point; far from a root Newton is not trusted).
     nan_failed : bool
         Set rows whose step became non-finite (or left free space) to NaN.
+    start : (ndarray (N, 2), ndarray (N, 2, 2)), optional
+        psi's gradient and Hessian at ``q`` when the caller has them (the
+        first step then needs no evaluation; not with ``clamp``, which
+        needs the clearance).
 
     Returns
     -------
@@ -547,20 +589,24 @@ def newton(
     alive = np.ones(n, dtype=bool)
     stol = tol * geo.R0
     big = max_step * geo.R0
-    for _ in range(max_iter):
+    if start is not None and clamp:
+        raise ValueError("start: not with clamp (the clearance is needed)")
+    for it in range(max_iter):
         idx = np.flatnonzero(alive & ~conv)
         if not len(idx):
             break
-        qi = q.take(idx, axis=0)
-        p = evaluate(
-            geo,
-            qi,
-            gc[idx] if per_g else gc,
-            kk[idx] if per_k else kk,
-            2,
-            value=False,
-            scale=clamp,
-        )
+        if it == 0 and start is not None:
+            p = {"gpsi": start[0], "hpsi": start[1]}
+        else:
+            p = evaluate(
+                geo,
+                q.take(idx, axis=0),
+                gc[idx] if per_g else gc,
+                kk[idx] if per_k else kk,
+                2,
+                value=False,
+                scale=clamp,
+            )
         step, _ = solve2(p["hpsi"], p["gpsi"])
         sn = np.hypot(step[:, 0], step[:, 1])
         bad = ~np.isfinite(sn)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._kernels import log_beta_derivs, psi_derivs
 from .bounds import (
     SAFETY,
     angles,
@@ -181,40 +182,33 @@ def argmin0(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def centre_derivs(ps, q, o, terms):
     """psi's gradient, Hessian and term scale at the open cells' centres.
 
-    The same quantities as :func:`grad_hess`, assembled from the terms
-    ``hybrid`` evaluated at the centres: ``T_i = -2 (q - c_i) / beta_i``
-    (``tx, ty``), ``-2 / beta_i`` (``wq``) and the workspace's
-    ``2 q / beta_0`` (``t0x, t0y``).  With ``w_i = 2 / beta_i``,
-    ``grad psi = k grad log gamma + 2 q / beta_0 + sum T_i`` and
-    ``d2 log beta_i = w_i I - (w_i (q - c_i)) (w_i (q - c_i))^T``, so
-    ``-sum d2 log beta_i = sum(wq) I + sum T_i T_i^T``; ``|T_i|`` is the
-    term magnitude ``w_i |q - c_i|``.  Open cells meet no obstacle, so no
-    term was zeroed.
+    The same quantities as :func:`grad_hess`, from the terms ``hybrid``
+    evaluated at the centres (:func:`centre_terms`): ``T_i = -2 (q - c_i) /
+    beta_i`` (``tx, ty``) and ``-2 / beta_i`` (``wq``) give the obstacle
+    sums of the kernel's :func:`navfn._kernels.log_beta_derivs`, which with
+    :func:`navfn._kernels.psi_derivs` assembles them as for every other
+    evaluation; ``|T_i|`` is the term magnitude ``w_i |q - c_i|``.  Open
+    cells meet no obstacle, so no term was zeroed.
     """
-    tx, ty, wq, t0x, t0y, d0q, b0q = terms
+    tx, ty, wq, _, _, d0q, b0q = terms
     tx, ty, wq = tx[:, o], ty[:, o], wq[:, o]
-    t0x, t0y, d0q, b0q = t0x[o], t0y[o], d0q[o], b0q[o]
-    k = ps.k
-    n = len(q)
-    d = q - ps.gc
-    gam = d[:, 0] ** 2 + d[:, 1] ** 2
+    d0q, b0q = d0q[o], b0q[o]
     with np.errstate(divide="ignore", invalid="ignore"):
         w0 = 2.0 / b0q
-        gl = 2.0 * d / gam[:, None]
-        g = np.empty((n, 2))
-        g[:, 0] = k * gl[:, 0] + t0x + tx.sum(axis=0)
-        g[:, 1] = k * gl[:, 1] + t0y + ty.sum(axis=0)
         txx, tyy = tx * tx, ty * ty
-        tabs = 2.0 * k / np.sqrt(gam) + w0 * d0q + np.sqrt(txx + tyy).sum(axis=0)
-        ik = 2.0 * k / gam
-        ww = w0 * w0
-        ws = wq.sum(axis=0)
-        h = np.empty((n, 2, 2))
-        h[:, 0, 0] = ik + w0 + ww * q[:, 0] ** 2 + ws + txx.sum(axis=0)
-        h[:, 1, 1] = ik + w0 + ww * q[:, 1] ** 2 + ws + tyy.sum(axis=0)
-        h[:, 0, 1] = ww * q[:, 0] * q[:, 1] + (tx * ty).sum(axis=0)
-        h -= k * gl[:, :, None] * gl[:, None, :]
-        h[:, 1, 0] = h[:, 0, 1]
+        sums = (
+            -wq.sum(axis=0),
+            -tx.sum(axis=0),
+            -ty.sum(axis=0),
+            txx.sum(axis=0),
+            tyy.sum(axis=0),
+            (tx * ty).sum(axis=0),
+        )
+        gb, hb = log_beta_derivs(q, w0, sums, True)
+        d = q - ps.gc
+        gam = d[:, 0] ** 2 + d[:, 1] ** 2
+        _, g, h = psi_derivs(d, gam, ps.k, gb, hb)
+        tabs = 2.0 * ps.k / np.sqrt(gam) + w0 * d0q + np.sqrt(txx + tyy).sum(axis=0)
     return g, h, tabs
 
 

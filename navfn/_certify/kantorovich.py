@@ -28,8 +28,9 @@ K_f^2 / lam_f^2)^(1/2)`` (``A e = e / lam_e``).
   ``x`` in ``B(x*, s)`` has ``|x - x^| <= s + eps``; hence if
   ``s + eps < 2 (1 - L eps) / L``, ``x^`` is the only zero in ``B(x*, s)``.
 
-The test takes ``x*`` two Newton steps from the cell centre (``eta`` is then
-tiny) and ``s`` the distance from ``x*`` to the cell's farthest corner, so
+The test takes ``x*`` two Newton steps from the cell centre (the one
+Newton of :func:`navfn._kernels.newton`, starting from the centre's ``g``
+and ``H``; ``eta`` is then tiny) and ``s`` the distance from ``x*`` to the cell's farthest corner, so
 ``C`` lies in ``B(x*, s)``; the disc must be free (psi smooth on it).
 A cell whose ball holds the zero ``x^`` holds it or nothing.  The cover
 radius is about ``2 / L``, against about ``0.8 / L`` for a contraction on a
@@ -45,7 +46,7 @@ from __future__ import annotations
 import numpy as np
 
 from .bounds import dir_bounds, eig_frame
-from .points import grad_hess, solve2
+from .points import grad_hess, newton
 
 __all__: list[str] = []
 
@@ -64,11 +65,7 @@ def root_cells(ps, q, g, H, h: float, slack: float):
     chord iteration from ``x*`` with ``A`` stays in it) and the uniqueness
     radii ``s`` (``B(x*, s)`` holds the cell and no other zero).
     """
-    step, _ = solve2(H, g)
-    x = q - step
-    gx, Hx, _, _ = grad_hess(ps, x)
-    step, _ = solve2(Hx, gx)
-    x = x - step
+    x, _ = newton(ps, q, 0.0, 2, clamp=False, nan_failed=True, start=(g, H))
     gx, Hx, _, tabs = grad_hess(ps, x)
     e, lam_e, lam_f = eig_frame(Hx)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):

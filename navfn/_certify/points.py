@@ -1,18 +1,18 @@
 """Point kernels of the certificate (see :mod:`navfn._certify.subdivision`).
 
-psi's gradient and Hessian at centred points (from the one psi kernel), 2x2
-solves and eigenvalue magnitudes, and the batched Newton iteration on
-``grad psi = 0``.
+psi's gradient and Hessian at centred points and the batched Newton
+iteration on ``grad psi = 0`` (both from the one psi kernel), and
+eigenvalue magnitudes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .._kernels import Psi, evaluate, solve2
+from .._kernels import Psi, evaluate
 from .._kernels import newton as kernel_newton
 
-__all__ = ["grad_hess", "newton", "solve2", "sym_eig_abs_min"]
+__all__ = ["grad_hess", "newton", "sym_eig_abs_min"]
 
 
 # --------------------------------------------------------------------------
@@ -37,9 +37,15 @@ def sym_eig_abs_min(h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.minimum(np.abs(lo), np.abs(hi)), np.maximum(np.abs(lo), np.abs(hi))
 
 
-def newton(ps: Psi, q: np.ndarray, tol: float, max_iter: int):
-    """Batched, clearance-limited Newton on grad psi = 0 (centred coords).
+def newton(
+    ps: Psi, q: np.ndarray, tol: float, max_iter: int, *, clamp: bool = True, **options
+):
+    """Batched Newton on grad psi = 0 for one psi (centred coords).
 
-    The kernel's :func:`navfn._kernels.newton` with ``clamp=True``.
+    The kernel's :func:`navfn._kernels.newton` on ``ps``'s geometry, goal and
+    ``k``, clearance-limited unless ``clamp=False``; ``options`` are passed
+    on (``nan_failed``, ``start``).
     """
-    return kernel_newton(ps.geo, q, ps.gc, ps.k, max_iter, tol=tol, clamp=True)
+    return kernel_newton(
+        ps.geo, q, ps.gc, ps.k, max_iter, tol=tol, clamp=clamp, **options
+    )
