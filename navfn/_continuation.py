@@ -62,9 +62,7 @@ class Split:
         p = _k.evaluate(
             self.geo, q - self.c0, self.gc, k, 2 if hess else 1, value=False
         )
-        F, H, gam = p["gpsi"], p["hpsi"], p["gam"]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            g = 2.0 * p["d"] / gam[:, None]
+        F, H, gam, g = p["gpsi"], p["hpsi"], p["gam"], p["gl"]
         F[~p["ok"]] = np.nan  # outside open free space, as psi_gradient
         ok = p["ok"] & (gam > 0) & np.all(np.isfinite(F), axis=1)
         if hess:

@@ -410,11 +410,11 @@ def evaluate(
     Returns
     -------
     dict
-        ``d`` (q - goal), ``gam``, ``ok`` (open free space), ``gb`` / ``gpsi``
-        (grad log beta / grad psi), ``hb`` / ``hpsi`` (Hessians, None unless
-        ``order == 2``), ``lb`` / ``lg`` / ``psi`` (None unless ``value``),
-        ``clear`` / ``tabs`` (None unless ``scale``).  Not masked outside
-        free space.
+        ``d`` (q - goal), ``gam``, ``gl`` (grad log gamma), ``ok`` (open
+        free space), ``gb`` / ``gpsi`` (grad log beta / grad psi), ``hb`` /
+        ``hpsi`` (Hessians, None unless ``order == 2``), ``lb`` / ``lg`` /
+        ``psi`` (None unless ``value``), ``clear`` / ``tabs`` (None unless
+        ``scale``).  Not masked outside free space.
     """
     hess = order >= 2
     lg = psi = clear = tabs = None
@@ -425,13 +425,14 @@ def evaluate(
         if value:
             lg = np.log(gam)
             psi = k * lg - lb
-        _, gpsi, hpsi = psi_derivs(d, gam, k, gb, None if hb is None else hb.copy())
+        gl, gpsi, hpsi = psi_derivs(d, gam, k, gb, None if hb is None else hb.copy())
         if scale:
             clear, tb = extra
             tabs = 2.0 * k / np.sqrt(gam) + tb
     return dict(
         d=d,
         gam=gam,
+        gl=gl,
         lg=lg,
         lb=lb,
         gb=gb,
