@@ -207,7 +207,7 @@ def grad_log_beta(geo: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     ok = b0 > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         w0 = 2.0 / b0
-    out = q * (-w0)[:, None]  # grad log beta_0 = -2 q / beta_0
+        out = q * (-w0)[:, None]  # grad log beta_0 = -2 q / beta_0 (NaN: masked)
     if not len(geo.radii):
         return out, ok
     qa = np.empty((min(n, CHUNK), 4))
