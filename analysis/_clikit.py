@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Callable
+import os
+import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -33,6 +35,8 @@ __all__ = [
     "json_option",
     "load",
     "emit_json",
+    "check_output_paths",
+    "write_outputs",
 ]
 
 EXIT_OK = 0
@@ -96,3 +100,56 @@ def load(path: Path) -> Scenario:
 def emit_json(obj: Any) -> None:
     """Print ``obj`` as indented JSON on stdout (non-finite floats refused)."""
     click.echo(json.dumps(obj, indent=2, allow_nan=False))
+
+
+def check_output_paths(paths: Sequence[tuple[str, Path | None]]) -> None:
+    """Refuse output paths that cannot be written, before any work is done.
+
+    ``paths`` holds ``(option, path)`` pairs (``None``: not requested).  A
+    path whose directory does not exist, or which is itself a directory,
+    raises :class:`BadInput` naming the option (exit 2, nothing written).
+    """
+    for option, path in paths:
+        if path is None:
+            continue
+        parent = path.parent if str(path.parent) else Path(".")
+        if path.is_dir():
+            raise BadInput(f"{option}: {path} is a directory")
+        if not parent.is_dir():
+            raise BadInput(f"{option}: directory {parent} does not exist")
+
+
+def write_outputs(
+    items: Sequence[tuple[str, Path | None, Callable[[Path], Any]]],
+) -> None:
+    """Write every requested output, or none of them.
+
+    ``items`` holds ``(option, path, writer)``; ``writer(tmp)`` writes the
+    output to a temporary file next to ``path`` with the same suffix (the
+    writers choose the format by suffix).  Once all writers have succeeded
+    the temporary files replace their targets; if one fails (``OSError`` or
+    ``ValueError``), every temporary file is removed, no target is touched,
+    and :class:`BadInput` names the option (exit 2).
+    """
+    done: list[tuple[Path, Path]] = []
+    try:
+        for option, path, writer in items:
+            if path is None:
+                continue
+            fd, name = tempfile.mkstemp(
+                prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent or "."
+            )
+            os.close(fd)
+            tmp = Path(name)
+            done.append((tmp, path))
+            try:
+                writer(tmp)
+            except (OSError, ValueError) as exc:
+                raise BadInput(f"{option}: {exc}") from None
+        for tmp, path in done:
+            os.replace(tmp, path)
+    except OSError as exc:  # mkstemp or replace
+        raise BadInput(f"output: {exc}") from None
+    finally:
+        for tmp, _ in done:
+            tmp.unlink(missing_ok=True)

@@ -144,6 +144,36 @@ def plot_run(result, scenario, ax=None, snapshots: int = 4, time: float | None =
     return ax
 
 
+def animation_format(path) -> str:
+    """The animation format of ``path`` (``".gif"`` or ``".mp4"``), or ValueError.
+
+    What :func:`animate` accepts: a ``.gif`` (Pillow), or an ``.mp4`` when
+    imageio-ffmpeg is installed.  Callers check a path with it before a long
+    run.
+
+    Examples
+    --------
+    >>> animation_format("run.GIF")
+    '.gif'
+    >>> animation_format("run.png")
+    Traceback (most recent call last):
+    ...
+    ValueError: animation must be .gif or .mp4, got 'run.png'
+    """
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"animation must be .gif or .mp4, got {p.name!r}")
+    if suffix == ".mp4":
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            raise ValueError(
+                "an .mp4 animation needs imageio-ffmpeg (pip install imageio-ffmpeg)"
+            ) from None
+    return suffix
+
+
 def animate(
     result, scenario, path, *, fps: int = 20, max_frames: int = 200, dpi: int = 90
 ):
@@ -181,16 +211,9 @@ def animate(
     from matplotlib.figure import Figure
 
     p = Path(path)
-    suffix = p.suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise ValueError(f"animation must be .gif or .mp4, got {p.name!r}")
+    suffix = animation_format(p)
     if suffix == ".mp4":
-        try:
-            import imageio_ffmpeg
-        except ImportError:
-            raise ValueError(
-                "an .mp4 animation needs imageio-ffmpeg (pip install imageio-ffmpeg)"
-            ) from None
+        import imageio_ffmpeg
     T = len(result.times)
     ticks = np.unique(np.linspace(0, T - 1, min(max_frames, T)).astype(int))
     fig = Figure(figsize=(6.4, 6.4), dpi=dpi)

@@ -1,13 +1,16 @@
 """Command-line interface: ``swarmlink`` (a click group).
 
-Subcommands only adapt arguments for library calls.  Shared pieces for the
-subcommands later issues add (``report``, ``simulate``, ``study``):
+Subcommands only adapt arguments for library calls (``validate``,
+``graph``, ``cycles``, ``check``, ``simulate`` and the ``study`` group).
+Their shared pieces:
 
 * :data:`scenario_argument`, :data:`json_option` - option decorators;
 * :func:`handle_errors` - turns bad input into exit status 2 with one line on
   stderr and no traceback;
 * :func:`load` - load a scenario or fail with :class:`BadInput`;
-* :func:`emit_json` - print a JSON object on stdout.
+* :func:`emit_json` - print a JSON object on stdout;
+* :func:`check_output_paths`, :func:`write_outputs` - refuse unwritable
+  output paths before the work, and write every output or none.
 
 They live in :mod:`analysis._clikit` (so that subcommand modules such as
 :mod:`analysis._study.cli` need not import this one) and are re-exported here.
@@ -28,11 +31,13 @@ from ._clikit import (
     EXIT_FINDING,
     EXIT_OK,
     BadInput,
+    check_output_paths,
     emit_json,
     handle_errors,
     json_option,
     load,
     scenario_argument,
+    write_outputs,
 )
 from ._study.cli import study
 from ._validate import one_line
@@ -271,6 +276,7 @@ def check(
     from .report import feasibility_report
 
     s = load(scenario)
+    check_output_paths([("--plot", plot_file)])
     rep = feasibility_report(s, simulate=simulate, k_intervals=k_intervals)
     if plot_file is not None:
         _save_report_plot(rep, s, plot_file)
@@ -338,10 +344,14 @@ def simulate(
       swarmlink simulate examples/fig7.json --plot run.png --animate run.gif
       swarmlink simulate examples/fig8.json --mode paper --json
     """
-    from .simulate import LinksBrokenAtStart
-    from .simulate import simulate as run_simulation
+    from .simulation import LinksBrokenAtStart
+    from .simulation import simulate as run_simulation
 
     s = load(scenario)
+    check_output_paths(
+        [("--out", out_file), ("--plot", plot_file), ("--animate", anim_file)]
+    )
+    _check_animation_suffix(anim_file)
     try:
         r = run_simulation(
             s,
@@ -367,20 +377,15 @@ def simulate(
 
 
 def _write_outputs(r: Any, s: Scenario, out_file, plot_file, anim_file) -> None:
-    """Save a run, its plot and its animation (a bad path: exit 2)."""
-    try:
-        if out_file is not None:
-            r.save(out_file)
-        if plot_file is not None or anim_file is not None:
-            _use_agg()
-            from .plot import animate, plot_run
+    """Save a run, its plot and its animation: all of them or none (exit 2)."""
+    items: list = [("--out", out_file, r.save)]
+    if plot_file is not None or anim_file is not None:
+        _use_agg()
+        from .plot import animate, plot_run
 
-            if plot_file is not None:
-                _save_figure(plot_run(r, s), plot_file)
-            if anim_file is not None:
-                animate(r, s, anim_file)
-    except (OSError, ValueError) as exc:
-        raise BadInput(f"output: {exc}") from None
+        items.append(("--plot", plot_file, lambda p: _save_figure(plot_run(r, s), p)))
+        items.append(("--animate", anim_file, lambda p: animate(r, s, p)))
+    write_outputs(items)
 
 
 def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
@@ -388,11 +393,19 @@ def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
     _use_agg()
     from .plot import plot_report
 
-    ax = plot_report(rep, s)
+    write_outputs([("--plot", path, lambda p: _save_figure(plot_report(rep, s), p))])
+
+
+def _check_animation_suffix(path: Path | None) -> None:
+    """Refuse an --animate path of the wrong format before the run (exit 2)."""
+    if path is None:
+        return
+    from .plot import animation_format
+
     try:
-        _save_figure(ax, path)
-    except (OSError, ValueError) as exc:
-        raise BadInput(f"--plot: {exc}") from None
+        animation_format(path)
+    except ValueError as exc:
+        raise BadInput(f"--animate: {exc}") from None
 
 
 def _use_agg() -> None:

@@ -12,6 +12,6 @@ from ._plot_report import plot_navfn, plot_report, plot_scenario  # noqa: E402
 
 __all__ += ["plot_scenario", "plot_navfn", "plot_report"]
 
-from ._plot_run import animate, plot_run  # noqa: E402
+from ._plot_run import animate, animation_format, plot_run  # noqa: E402
 
-__all__ += ["plot_run", "animate"]
+__all__ += ["plot_run", "animate", "animation_format"]

@@ -1,4 +1,4 @@
-"""Private pieces of :mod:`analysis.simulate` (one concept per module).
+"""Private pieces of :mod:`analysis.simulation` (one concept per module).
 
 * :mod:`.geometry` - vectorized clearances of robots, robot paths and links;
 * :mod:`.certify` - exact certification of one linear step (cheap filter,

@@ -243,3 +243,23 @@ def test_k_intervals_option(tmp_path):
     assert robot["k_in_valid_interval"] is True and robot["k_intervals"]
     plain = json.loads(run("check", p, "--json").stdout)["robots"][0]
     assert "k_intervals" not in plain
+
+
+def test_plot_path_refused_before_the_report(tmp_path, monkeypatch):
+    import analysis.report
+
+    def boom(*a, **k):
+        raise AssertionError("report computed although --plot is bad")
+
+    monkeypatch.setattr(analysis.report, "feasibility_report", boom)
+    bad = tmp_path / "missing" / "r.png"
+    r = run("check", EXAMPLES / "fig8.json", "--plot", bad)
+    assert r.exit_code == 2
+    assert r.stderr == f"Error: --plot: directory {bad.parent} does not exist\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failing_plot_leaves_no_file(tmp_path):
+    r = run("check", EXAMPLES / "fig8.json", "--plot", tmp_path / "r.notaformat")
+    assert r.exit_code == 2 and r.stderr.startswith("Error: --plot: ")
+    assert r.stdout == "" and list(tmp_path.iterdir()) == []

@@ -113,7 +113,65 @@ def test_bad_usage_exit_2(easy, tmp_path):
     assert run("simulate", easy, "--mode", "fast").exit_code == 2
     assert run("simulate", tmp_path / "missing.json").exit_code == 2
     r = run("simulate", easy, "--animate", tmp_path / "a.avi")
-    assert r.exit_code == 2 and r.stderr.startswith("Error: output:")
+    assert r.exit_code == 2
+    assert r.stderr == (
+        "Error: --animate: animation must be .gif or .mp4, got 'a.avi'\n"
+    )
+
+
+def _no_simulation(monkeypatch):
+    """Make any simulation fail loudly: the refusals must come before it."""
+    import analysis.simulation
+
+    def boom(*a, **k):
+        raise AssertionError("simulated although an output path is bad")
+
+    monkeypatch.setattr(analysis.simulation, "simulate", boom)
+
+
+@pytest.mark.parametrize("bad", ["--out", "--plot", "--animate"])
+def test_unwritable_output_refused_before_the_run(easy, tmp_path, monkeypatch, bad):
+    _no_simulation(monkeypatch)
+    paths = {
+        "--out": tmp_path / "run.json",
+        "--plot": tmp_path / "run.png",
+        "--animate": tmp_path / "run.gif",
+    }
+    paths[bad] = tmp_path / "no-such-dir" / paths[bad].name
+    args = [x for o, p in paths.items() for x in (o, p)]
+    r = run("simulate", easy, *args)
+    assert r.exit_code == 2
+    assert r.stderr == (
+        f"Error: {bad}: directory {tmp_path / 'no-such-dir'} does not exist\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.json"]
+
+
+def test_output_is_a_directory_refused(easy, tmp_path, monkeypatch):
+    _no_simulation(monkeypatch)
+    for option in ("--out", "--plot", "--animate"):
+        r = run("simulate", easy, option, tmp_path)
+        assert r.exit_code == 2, option
+        assert "is a directory" in r.stderr and "Traceback" not in r.output
+
+
+def test_failing_writer_leaves_nothing(easy, tmp_path):
+    """--out succeeds but --plot fails: neither file (nor a temporary) remains."""
+    out, bad_plot = tmp_path / "run.json", tmp_path / "run.notaformat"
+    r = run("simulate", easy, "--out", out, "--plot", bad_plot)
+    assert r.exit_code == 2
+    assert r.stderr.startswith("Error: --plot: ") and r.stderr.count("\n") == 1
+    assert "Traceback" not in r.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.json"]
+
+
+def test_outputs_replace_existing_files_only_on_success(easy, tmp_path):
+    out = tmp_path / "run.json"
+    out.write_text("old")
+    r = run("simulate", easy, "--out", out, "--plot", tmp_path / "p.notaformat")
+    assert r.exit_code == 2 and out.read_text() == "old"
+    r = run("simulate", easy, "--out", out)
+    assert r.exit_code == 0 and SimulationResult.load(out).outcome == "success"
 
 
 def test_real_subprocess(easy):
