@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 import navfn
-from topo import Disk, SphereWorld, comm_graph
+from topo import Disk, SphereWorld, SwarmlinkError, comm_graph
 
 from .control import Control
 from .scenario import Scenario
@@ -65,7 +65,7 @@ K_GRID: tuple[float, ...] = (4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0)
 """The ``k`` values the ``"auto"`` policy tries, smallest first."""
 
 
-class SamplingError(RuntimeError):
+class SamplingError(SwarmlinkError, RuntimeError):
     """Rejection sampling found no valid scenario within ``max_attempts``."""
 
 
