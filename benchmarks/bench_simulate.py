@@ -14,7 +14,9 @@ with the cheap filter (only links near failing go to
 Run ``python benchmarks/bench_simulate.py [--seed S]``.  Timings are the
 best of ``--repeat`` runs, in wall-clock and in CPU time of this process
 (``time.process_time``; single-threaded numpy, so the latter is what the
-code costs when the machine is shared); the load average is printed.
+code costs when the machine is shared); the load average is printed.  The
+exit status is 1 when a goal is missed in wall-clock time (the per-CPU-second
+rates are printed beside, for a shared machine).
 """
 
 from __future__ import annotations
@@ -93,7 +95,7 @@ def measure(s: Scenario, steps: int, repeat: int) -> dict:
     return out
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--steps", type=int, default=3000)
@@ -120,7 +122,14 @@ def main() -> None:
         f"goal >= 50 steps/s); per CPU second: {b['filter_cpu']:,.1f} and "
         f"{b['reference_cpu']:,.1f}; {b['shortened']} steps shortened"
     )
+    missed = [
+        name
+        for name, r, goal in (("(a)", a, 3000), ("(b)", b, 50))
+        if r["filter"] < goal
+    ]
+    print("goals: " + (f"missed by {', '.join(missed)}" if missed else "met"))
+    return 1 if missed else 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
