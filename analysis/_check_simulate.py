@@ -27,6 +27,8 @@ from typing import Any
 
 from topo import SwarmlinkError
 
+from . import simulation
+
 __all__: list[str] = []
 
 
@@ -146,9 +148,7 @@ def _run(simulate, s, label: str, covered, **kw) -> tuple[dict[str, Any], Any]:
 
 def attach_simulation(report, s) -> None:
     """Fill ``report.simulation`` and ``report.counterexample`` (in place)."""
-    import analysis
-
-    simulate = analysis.simulate
+    simulate = simulation.simulate  # looked up per call (tests replace it)
     covered = _covered_links(report)
     sim: dict[str, Any] = {"mode": "margin", "runs": [], "candidate": False,
                            "confirmed": False, "artefact": False,
@@ -174,7 +174,7 @@ def attach_simulation(report, s) -> None:
             first
         )
         return
-    band = [b for b in analysis.margin_band_links(s) if tuple(b["link"]) in covered]
+    band = [b for b in simulation.margin_band_links(s) if tuple(b["link"]) in covered]
     if band:
         sim["margin_band_links"] = band
         sim["note"] = (

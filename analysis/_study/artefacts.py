@@ -2,9 +2,8 @@
 
 For each confirmed counterexample (a ``covered`` trial whose run and ``dt/2``
 rerun both fail) :func:`write_counterexamples` writes the scenario file, a
-figure and an animation of the margin-mode run (the figure and animation
-with :mod:`analysis.plot` when its ``plot_run`` / ``animate`` exist; the
-scenario file always).
+figure and an animation of the margin-mode run (:mod:`analysis.plot`;
+``figures=False`` writes the scenario files only).
 """
 
 from __future__ import annotations
@@ -13,6 +12,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from .. import plot, simulation
 from ..families import Family, sample_scenario
 from ..scenario import Scenario, save_scenario
 from .shrink import confirmed_counterexample, shrink
@@ -24,48 +24,31 @@ __all__ = ["write_counterexamples", "search", "write_figures"]
 def write_figures(scenario: Scenario, stem: Path) -> list[Path]:
     """Figure (``stem.png``) and animation (``stem.gif``) of the margin run.
 
-    Returns the files written (none when :mod:`analysis.plot` lacks
-    ``plot_run`` / ``animate`` or the run cannot be made).
+    Returns the files written: both, or none for a scenario whose links do
+    not hold at the start (it has no run).  Drawn headless (Agg figures).
 
     Examples
     --------
     >>> import tempfile
     >>> from analysis.families import sample_scenario
     >>> stem = Path(tempfile.mkdtemp()) / "t0"
-    >>> [p.suffix for p in write_figures(sample_scenario("tiny", 0, 0), stem)]  # doctest: +SKIP
+    >>> [p.suffix for p in write_figures(sample_scenario("tiny", 0, 0), stem)]
     ['.png', '.gif']
     """
-    import analysis
-    from analysis import plot
+    from matplotlib.figure import Figure
 
-    paths: list[Path] = []
-    if not hasattr(analysis, "simulate"):
-        return paths
     try:
-        res = analysis.simulate(scenario, mode="margin")
-    except Exception:
-        return paths
-    if hasattr(plot, "plot_run"):
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6, 6))
-        plot.plot_run(res, scenario, ax=ax)
-        ax.set_title(f"{stem.name}: {res.outcome}")
-        p = stem.with_suffix(".png")
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
-    if hasattr(plot, "animate"):
-        p = stem.with_suffix(".gif")
-        try:
-            plot.animate(res, scenario, p)
-            paths.append(p)
-        except Exception:  # an animation writer may be missing
-            pass
-    return paths
+        res = simulation.simulate(scenario, mode="margin")
+    except simulation.LinksBrokenAtStart:
+        return []
+    fig = Figure(figsize=(6, 6))
+    ax = fig.add_subplot()
+    plot.plot_run(res, scenario, ax=ax)
+    ax.set_title(f"{stem.name}: {res.outcome}")
+    png = stem.with_suffix(".png")
+    fig.savefig(png, dpi=110)
+    gif = plot.animate(res, scenario, stem.with_suffix(".gif"))
+    return [png, Path(gif)]
 
 
 def _confirmed_trials(db: StudyDB) -> list[int]:

@@ -19,6 +19,10 @@ import time
 from collections import Counter
 from typing import Any
 
+from .. import simulation
+from .._check_simulate import _covered_links, _fails, _infeasible_on, _run
+from ..report import feasibility_report
+
 __all__ = ["conjecture_trial", "null_trial", "link_failures"]
 
 
@@ -113,8 +117,6 @@ def link_failures(scenario, result) -> list[dict[str, Any]]:
     >>> link_failures(s, r)[0]["failed"]
     True
     """
-    from analysis._check_simulate import _infeasible_on
-
     lost = {
         (min(e.link), max(e.link))
         for e in result.events
@@ -162,11 +164,8 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     >>> row["verdict"], row["outcome"], row["candidate"], len(row["links"])
     ('covered', 'success', False, 1)
     """
-    import analysis
-    from analysis._check_simulate import _covered_links, _fails, _run
-
     t0 = time.perf_counter()
-    rep = analysis.feasibility_report(scenario)
+    rep = feasibility_report(scenario)
     t1 = time.perf_counter()
     checks = {c.name: _status(c.status) for c in rep.checks}
     row: dict[str, Any] = {
@@ -198,8 +197,8 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
         )
     covered = _covered_links(rep)
     try:
-        first, res = _run(analysis.simulate, scenario, "run", covered)
-    except analysis.LinksBrokenAtStart:
+        first, res = _run(simulation.simulate, scenario, "run", covered)
+    except simulation.LinksBrokenAtStart:
         row["simulate_seconds"] = time.perf_counter() - t1
         row["outcome"] = "broken_at_start"
         return {**row, "links": links}
@@ -223,12 +222,12 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     failed = _fails(first)
     # a failure on a problem that starts or ends inside a margin band is
     # margin mode's own limit, not the conjecture's (analysis.margin_band_links)
-    band = analysis.margin_band_links(scenario)
+    band = simulation.margin_band_links(scenario)
     candidate = row["verdict"] in ("covered", "open") and failed and not band
     row["candidate"] = candidate
     if candidate:
         dt = first["dt"] / 2
-        second, rerun = _run(analysis.simulate, scenario, "rerun", covered, dt=dt)
+        second, rerun = _run(simulation.simulate, scenario, "rerun", covered, dt=dt)
         row["rerun_seconds"] = time.perf_counter() - t2
         row["rerun_outcome"] = second["outcome"]
         row["confirmed"] = _fails(second)
@@ -239,8 +238,8 @@ def conjecture_trial(scenario, options: dict[str, Any]) -> dict[str, Any]:
     if options.get("paper_mode"):
         t3 = time.perf_counter()
         try:
-            row["paper_outcome"] = analysis.simulate(scenario, mode="paper").outcome
-        except analysis.LinksBrokenAtStart:
+            row["paper_outcome"] = simulation.simulate(scenario, mode="paper").outcome
+        except simulation.LinksBrokenAtStart:
             row["paper_outcome"] = "broken_at_start"
         row["paper_seconds"] = time.perf_counter() - t3
     return {**row, "links": links}

@@ -224,7 +224,7 @@ def test_confirmed_counterexample_exits_4(monkeypatch):
         def summary(self):
             return {"outcome": "stalled"}
 
-    monkeypatch.setattr(analysis, "simulate", lambda s, **kw: Run())
+    monkeypatch.setattr(analysis.simulation, "simulate", lambda s, **kw: Run())
     r = run("check", EXAMPLES / "fig7.json", "--simulate", "--json")
     assert r.exit_code == 4, r.output
     out = json.loads(r.stdout)

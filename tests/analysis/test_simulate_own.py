@@ -154,7 +154,7 @@ def test_check_rule_on_real_results(monkeypatch, own, candidate):
         r.own_infeasible_counts[0] = own
         return r
 
-    monkeypatch.setattr(analysis, "simulate", fake)
+    monkeypatch.setattr(analysis.simulation, "simulate", fake)
     rep = feasibility_report(s, simulate=True)
     sim = rep.simulation
     assert rep.verdict == "covered"
