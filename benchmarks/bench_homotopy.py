@@ -10,6 +10,11 @@ Run as ``python benchmarks/bench_homotopy.py``.  Seeded instances:
 2. ``check_cycles`` for 200 robots and 400 links among 50 obstacles.
    Goal: under 0.5 s.  The baseline is the same check with every
    fundamental cycle read as an explicit polyline by ``crossing_word``.
+3. ``same_side_links`` for 200 robots over 500 instants against a per-link
+   ``same_side`` loop (no goal; printed only).
+
+The last line is ``goals: met`` or ``goals: missed: ...`` (goals 1 and 2);
+the exit status is 1 when a goal is missed.
 """
 
 from __future__ import annotations
@@ -96,7 +101,8 @@ def loop_crossings(world: World, path: np.ndarray) -> Word:
     return Word(letters)
 
 
-def bench_crossing() -> None:
+def bench_crossing() -> float:
+    """Print the crossing_word timings; return the ratio loop / vectorized."""
     world = grid_world()
     path = corridor_path(10**6, seed=1)
     n_seg = len(path) - 1
@@ -114,6 +120,7 @@ def bench_crossing() -> None:
     print(f"  per-segment Python loop (extrap.): {t_loop:8.3f} s")
     print(f"  ratio loop / vectorized = {t_loop / t_vec:6.1f}x   (goal >= 50x)")
     print(f"  ratio loop / with check = {t_loop / t_full:6.1f}x")
+    return t_loop / t_vec
 
 
 # ------------------------------------------------------------------- cycles
@@ -186,7 +193,8 @@ def explicit_check(world, links, qs, qg) -> bool:
     return ok
 
 
-def bench_cycles() -> None:
+def bench_cycles() -> float:
+    """Print the check_cycles timings; return the time of check_cycles (s)."""
     world = random_world(50, seed=3)
     links, qs, qg = swarm_instance(world, 200, 400, seed=4)
     rep = check_cycles(world, links, qs, qg)
@@ -202,6 +210,7 @@ def bench_cycles() -> None:
     verdict = "PASS" if t < 0.5 else "FAIL"
     print(f"  check_cycles: {t:.3f} s  (goal < 0.5 s: {verdict})")
     print(f"  explicit per-cycle polylines: {t_base:.3f} s  (ratio {t_base / t:.1f}x)")
+    return t
 
 
 def bench_same_side() -> None:
@@ -226,7 +235,18 @@ def bench_same_side() -> None:
     print(f"  ratio {t_loop / t_vec:.1f}x")
 
 
-if __name__ == "__main__":
-    bench_crossing()
-    bench_cycles()
+def main() -> int:
+    ratio = bench_crossing()
+    t_cycles = bench_cycles()
     bench_same_side()
+    missed = []
+    if not ratio >= 50:
+        missed.append(f"crossing_word {ratio:.1f}x < 50x")
+    if not t_cycles < 0.5:
+        missed.append(f"check_cycles {t_cycles:.3f} s >= 0.5 s")
+    print("goals: " + (f"missed: {'; '.join(missed)}" if missed else "met"))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

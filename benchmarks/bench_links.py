@@ -10,7 +10,9 @@ disk obstacles (rejection sampled, robots in free space), rho_max = 8.
     vectorized numpy.
 
 Run ``python benchmarks/bench_links.py [--seed S]``; prints times and ratios
-(goal: >= 50x on both).
+(goal: >= 50x on both: (a) against the naive loop, (b) against sampling) and
+a final ``goals: met`` / ``goals: missed: ...`` line; the exit status is 1
+when a goal is missed.
 """
 
 from __future__ import annotations
@@ -130,7 +132,7 @@ def timeit(fn, repeat=3):
     return best, res
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--steps", type=int, default=10_000)
@@ -157,7 +159,8 @@ def main() -> None:
         "    edges differing from shapely (polygonal buffers are inscribed): "
         f"{len(fast_edges ^ set(H.edges))}"
     )
-    print(f"    ratio vs naive loop: {t_base / t_fast:.1f}x (goal >= 50x)")
+    ratio_graph = t_base / t_fast
+    print(f"    ratio vs naive loop: {ratio_graph:.1f}x (goal >= 50x)")
     print(f"    ratio vs disk-vectorized loop: {t_vec / t_fast:.1f}x")
 
     # (b) swept link checks
@@ -187,8 +190,20 @@ def main() -> None:
     print(
         f"    breaks found by sampling but not exactly: {missed}; max lag of sampling: {err:.2e}"
     )
-    print(f"    ratio: {t_base / t_fast:.1f}x (goal >= 50x)")
+    ratio_swept = t_base / t_fast
+    print(f"    ratio: {ratio_swept:.1f}x (goal >= 50x)")
+
+    missed_goals = [
+        f"{name} {ratio:.1f}x < 50x"
+        for name, ratio in (
+            ("(a) comm_graph vs naive loop", ratio_graph),
+            ("(b) links_broken_during vs sampling", ratio_swept),
+        )
+        if not ratio >= 50
+    ]
+    print("goals: " + (f"missed: {'; '.join(missed_goals)}" if missed_goals else "met"))
+    return 1 if missed_goals else 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -12,6 +12,9 @@ The baseline, measured in the same run, traces each branch with its own
 tolerances, the normalised ascent field from ``NavigationFunction`` and a
 terminal clearance event).  For the 100-function case the baseline is timed
 on a sample of branches and scaled up (stated in the output).
+
+The last line is ``goals: met`` or ``goals: missed: ...`` (the two time
+goals above); the exit status is 1 when a goal is missed.
 """
 
 from __future__ import annotations
@@ -117,7 +120,7 @@ def timed(fn, *args, **kwargs):
     return out, time.perf_counter() - t
 
 
-def main() -> None:
+def main() -> int:
     # ---- one function, M = 10
     w10 = make_world(10, seed=1, r_lo=0.5, r_hi=1.0)
     nf = NavigationFunction(w10, free_points(w10, 1, seed=2)[0], k=12)
@@ -176,6 +179,17 @@ def main() -> None:
     )
     print(f"  speed-up vs baseline                 : {t_base / t_fp:8.1f} x")
 
+    missed = [
+        f"{name} {t:.3f} s >= {goal:g} s"
+        for name, t, goal in (
+            ("separatrices(nf) M = 10", t_total, 0.5),
+            ("separatrices_many 100 functions M = 20", t_many, 10.0),
+        )
+        if not t < goal
+    ]
+    print("goals: " + (f"missed: {'; '.join(missed)}" if missed else "met"))
+    return 1 if missed else 0
+
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

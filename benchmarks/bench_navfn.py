@@ -7,6 +7,9 @@ named baseline measured in the same run:
    numpy version building (N, M, 2) temporaries (goal: >= 6x).
 2. ``critical_points`` for M = 10 vs dense-grid Newton from 200 x 200 seeds
    (goal: >= 50x and under 50 ms, finding the same set).
+
+The last line is ``goals: met`` or ``goals: missed: ...``; the exit status is
+1 when a goal is missed.
 """
 
 from __future__ import annotations
@@ -73,7 +76,8 @@ def naive_psi_gradient(nf, q):
     return 2 * nf.k * d / gam[:, None] - gb
 
 
-def bench_gradient():
+def bench_gradient() -> float:
+    """Print the psi_gradient timings; return the speed-up."""
     w = random_world(1, 50)
     goal = free_points(w, 1, 2)[0]
     nf = NavigationFunction(w, goal, 4.0)
@@ -88,6 +92,7 @@ def bench_gradient():
     print(f"  NavigationFunction    : {t_fast * 1e3:8.1f} ms")
     print(f"  speed-up              : {t_base / t_fast:8.1f}x   (goal >= 6x)")
     print(f"  max relative diff     : {err:.1e}")
+    return t_base / t_fast
 
 
 def dense_newton(nf, n=200):
@@ -110,9 +115,10 @@ def same_set(a, b, tol=1e-8):
     return all(np.min(np.hypot(*(b - p).T)) < tol for p in a)
 
 
-def bench_critical():
+def bench_critical() -> tuple[float, float, bool]:
+    """Print the critical_points timings; return (worst ratio, slowest s, same)."""
     print("critical_points, M=10 (certified) vs dense-grid Newton 200x200")
-    ratios, times = [], []
+    ratios, times, sames = [], [], []
     for seed, k in [(4, 2.0), (5, 4.0), (6, 10.0), (7, 40.0)]:
         w = random_world(seed, 10)
         goal = free_points(w, 1, seed + 10)[0]
@@ -127,6 +133,7 @@ def bench_critical():
         kinds = [p.kind for p in res.points]
         ratios.append(t_base / t_fast)
         times.append(t_fast)
+        sames.append(same)
         print(
             f"  seed={seed} k={k:5.1f}: {t_fast * 1e3:6.1f} ms vs {t_base * 1e3:7.1f} ms "
             f"-> {t_base / t_fast:6.1f}x; points={len(res.points)} "
@@ -137,8 +144,24 @@ def bench_critical():
         f"  worst: {min(ratios):.1f}x (goal >= 50x), slowest {max(times) * 1e3:.1f} ms "
         "(goal < 50 ms)"
     )
+    return min(ratios), max(times), all(sames)
+
+
+def main() -> int:
+    speedup = bench_gradient()
+    worst, slowest, same = bench_critical()
+    missed = []
+    if not speedup >= 6:
+        missed.append(f"psi_gradient {speedup:.1f}x < 6x")
+    if not worst >= 50:
+        missed.append(f"critical_points worst {worst:.1f}x < 50x")
+    if not slowest < 0.05:
+        missed.append(f"critical_points slowest {slowest * 1e3:.1f} ms >= 50 ms")
+    if not same:
+        missed.append("critical_points set differs from dense-grid Newton")
+    print("goals: " + (f"missed: {'; '.join(missed)}" if missed else "met"))
+    return 1 if missed else 0
 
 
 if __name__ == "__main__":
-    bench_gradient()
-    bench_critical()
+    raise SystemExit(main())

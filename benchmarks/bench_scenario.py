@@ -9,7 +9,8 @@ robots and 40,000 links is saved, then timed three ways:
   ``World.clearance`` (what a naive loader would do), against the vectorized
   check inside ``Scenario``.
 
-Run ``python benchmarks/bench_scenario.py``.
+Run ``python benchmarks/bench_scenario.py``.  It states no goal: it prints the
+times and ratios only, and its exit status is 0 (unless it fails).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def instance(seed: int = 0) -> Scenario:
     return Scenario(world, pts[:n], pts[n:], sorted(links)[:40_000], 5.0)
 
 
-def main() -> None:
+def main() -> int:
     s = instance()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "big.json"
@@ -80,7 +81,8 @@ def main() -> None:
     print(
         f"position check vec  {t_vec * 1e3:8.1f} ms  speed-up {t_loop / t_vec:6.1f} x"
     )
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -20,6 +20,10 @@ Parts
 
 The machine's load average is printed: on a shared machine the scaling
 figures are only as good as the idle cores.
+
+The script states no goal: it prints the figures only, and its exit status
+is 0 (unless it fails).  The throughput and scaling goals discussed in
+``benchmarks/README.md`` are not checked here.
 """
 
 from __future__ import annotations
@@ -146,7 +150,7 @@ def scaling(n: int, dask: bool) -> dict:
     return out
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer trials")
     ap.add_argument("--no-scaling", action="store_true")
@@ -218,7 +222,8 @@ def main() -> None:
     print(f"load average at the end {res['load_average_end']}")
     if a.json:
         a.json.write_text(json.dumps(res, indent=2))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

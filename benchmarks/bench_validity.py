@@ -4,6 +4,8 @@ Baseline: ``validity`` (certified ``critical_points``) on a uniform k grid of
 step 0.05, then bisection of every change of validity down to 1e-4 - what
 one would write without continuation.  It costs more and misses any invalid
 window narrower than its step.  Run as ``python benchmarks/bench_validity.py``.
+It states no goal: it prints the times and ratios only, and its exit status
+is 0 (unless it fails).
 """
 
 from __future__ import annotations
@@ -61,7 +63,7 @@ def fixed_scan(world, goal, k_lo, k_hi, step=0.05, tol=1e-4):
     return ends
 
 
-def main() -> None:
+def main() -> int:
     warnings.simplefilter("ignore")
     for name, (w, g, (lo, hi)) in WORLDS.items():
         t0 = time.perf_counter()
@@ -77,7 +79,8 @@ def main() -> None:
                 f"  fixed step {step}: {t_scan:.2f} s = {t_scan / t_cont:.1f}x "
                 f"continuation; found {len(ends)} of {len(inner)} transitions"
             )
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
