@@ -21,9 +21,13 @@ Parts
 The machine's load average is printed: on a shared machine the scaling
 figures are only as good as the idle cores.
 
-The script states no goal: it prints the figures only, and its exit status
-is 0 (unless it fails).  The throughput and scaling goals discussed in
-``benchmarks/README.md`` are not checked here.
+Goals (issue 11), checked on the parts that ran; the last line says which
+were missed, and the exit status is then 1:
+
+* ``tiny`` >= 5 trials/s/core and ``paper-small`` >= 1.5 trials/s/core;
+* 2 local workers >= 1.8x faster than 1 on the ``tiny`` trials;
+* the Dask LocalCluster within 10% of the 2-worker local pool (at most
+  1.1x its wall time).
 """
 
 from __future__ import annotations
@@ -48,6 +52,14 @@ from analysis.study import (  # noqa: E402
     null_trial,
     run_one,
     run_study,
+)
+
+#: (name, key path, comparison, value): the goals of issue 11.
+GOALS = (
+    ("tiny >= 5 trials/s/core", ("families", "tiny"), ">=", 5.0),
+    ("paper-small >= 1.5 trials/s/core", ("families", "paper-small"), ">=", 1.5),
+    ("2 workers >= 1.8x", ("scaling", "speedup_2_workers"), ">=", 1.8),
+    ("Dask within 10% of the pool", ("scaling", "dask_vs_local_2"), "<=", 1.1),
 )
 
 PARTS = ("sample_seconds", "report_seconds", "simulate_seconds", "rerun_seconds")
@@ -220,9 +232,25 @@ def main() -> int:
         print(line)
     res["load_average_end"] = os.getloadavg()
     print(f"load average at the end {res['load_average_end']}")
+    missed = missed_goals(res)
+    res["goals_missed"] = missed
     if a.json:
         a.json.write_text(json.dumps(res, indent=2))
-    return 0
+    print("goals: " + ("missed: " + "; ".join(missed) if missed else "met"))
+    return 1 if missed else 0
+
+
+def missed_goals(res: dict) -> list[str]:
+    """The :data:`GOALS` missed by the measured parts (unmeasured: not checked)."""
+    fams = {f["family"]: f["trials_per_s_per_core"] for f in res.get("families", [])}
+    missed = []
+    for name, (part, key), op, goal in GOALS:
+        v = fams.get(key) if part == "families" else res.get(part, {}).get(key)
+        if v is None:
+            continue
+        if not (v >= goal if op == ">=" else v <= goal):
+            missed.append(f"{name} ({v:.2f})")
+    return missed
 
 
 if __name__ == "__main__":
