@@ -1,4 +1,10 @@
-"""Seeded random sphere worlds for the navfn tests (no hypothesis inside)."""
+"""Fixed worlds shared by the navfn tests, and the certificate's psi record.
+
+Each world was found once by a seeded random search for the property its
+tests rely on; the coordinates are written out (to full float precision) so
+that no test depends on numpy's generator.  Random worlds come from the
+hypothesis strategies in :mod:`tests.strategies`.
+"""
 
 from __future__ import annotations
 
@@ -6,38 +12,25 @@ import numpy as np
 
 from topo import Disk, SphereWorld
 
+#: At k = 1 psi has a spurious minimum with clearance > 5 from every boundary.
+FAR_WORLD = SphereWorld(
+    Disk([-0.14238955162132427, -2.5026414093492244], 10.0),
+    [
+        Disk([5.12923857193762, -4.880012626400163], 2.4407623328222012),
+        Disk([-8.01869512556426, -2.3342094777037845], 1.0790503091015071),
+    ],
+)
+FAR_GOAL = np.array([-6.366811717638983, -5.8831390671399895])
 
-def random_world(
-    seed: int, m: int, R0: float = 10.0, rmin: float = 0.4, rmax: float = 2.0
-) -> SphereWorld:
-    """A workspace ``Disk(c0, R0)`` with ``m`` disjoint disks (gap >= 0.3)."""
-    rng = np.random.default_rng(seed)
-    c0 = rng.uniform(-5, 5, 2)
-    obs: list[Disk] = []
-    tries = 0
-    while len(obs) < m and tries < 10000:
-        tries += 1
-        r = rng.uniform(rmin, rmax)
-        rho = (R0 - r - 0.3) * np.sqrt(rng.uniform())
-        th = rng.uniform(0, 2 * np.pi)
-        c = c0 + rho * np.array([np.cos(th), np.sin(th)])
-        if all(np.hypot(*(c - o.center)) > r + o.radius + 0.3 for o in obs):
-            obs.append(Disk(c, r))
-    return SphereWorld(Disk(c0, R0), obs)
-
-
-def random_free_points(world, n: int, seed: int, margin: float = 0.0) -> np.ndarray:
-    """``n`` uniform points with clearance > ``margin``."""
-    rng = np.random.default_rng(seed)
-    c0, R0 = world.boundary.center, world.boundary.radius
-    out = np.empty((0, 2))
-    while len(out) < n:
-        rho = R0 * np.sqrt(rng.uniform(size=4 * n))
-        th = rng.uniform(0, 2 * np.pi, 4 * n)
-        p = c0 + rho[:, None] * np.c_[np.cos(th), np.sin(th)]
-        p = p[world.clearance(p) > margin]
-        out = np.vstack([out, p])
-    return out[:n]
+#: A spurious minimum merges with a saddle (a fold) at a k in [2, 2.5].
+FOLD_WORLD = SphereWorld(
+    Disk([4.430561055723675, 0.11327552814361574], 10.0),
+    [
+        Disk([2.9322732774823583, -1.0848526346209881], 2.952487411415408),
+        Disk([7.680172314084503, 6.444490751906189], 1.7529731687545451),
+    ],
+)
+FOLD_GOAL = np.array([12.892555898034022, 3.09571340063168])
 
 
 def psi_record(nf):

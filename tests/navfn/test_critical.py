@@ -21,9 +21,9 @@ from navfn import (
 )
 from topo import Disk, SphereWorld
 
-from ..strategies import free_points, worlds_with_goals
+from ..strategies import free_points, worlds_and_points, worlds_with_goals
 from ._mp_oracle import mp_psi
-from ._random_worlds import random_free_points, random_world
+from ._worlds import FAR_GOAL, FAR_WORLD, FOLD_GOAL, FOLD_WORLD
 
 
 def brute_force(nf, n=150, extra=None):
@@ -89,15 +89,13 @@ def check_against_oracles(nf, n=110, extra=None):
 
 @pytest.mark.slow
 @given(
-    seed=st.integers(0, 100_000),
-    m=st.integers(1, 4),
-    k=st.sampled_from([1.0, 1.7, 3.0, 6.0, 25.0]),
+    worlds_and_points(n=1, margin=0.03, min_obstacles=1, max_obstacles=4),
+    st.sampled_from([1.0, 1.7, 3.0, 6.0, 25.0]),
 )
 @settings(max_examples=10)
-def test_matches_dense_newton_on_random_worlds(seed, m, k):
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=0.3)[0]
-    nf = NavigationFunction(w, goal, k)
+def test_matches_dense_newton_on_random_worlds(wg, k):
+    w, goals = wg
+    nf = NavigationFunction(w, goals[0], k)
     pts = check_against_oracles(nf)
     # kinds agree with the eigenvalues of psi's Hessian computed in mpmath
     for p in pts[1:3]:
@@ -136,11 +134,6 @@ def test_poincare_hopf_and_structure(wgk, k):
     assert np.all(ev > 0)
 
 
-# A world with a spurious minimum far (clearance > 5) from every obstacle.
-FAR_WORLD = random_world(38, 2, rmin=1.0, rmax=3.0)
-FAR_GOAL = random_free_points(FAR_WORLD, 1, 39, margin=0.3)[0]
-
-
 def test_far_spurious_minimum_is_reported():
     nf = NavigationFunction(FAR_WORLD, FAR_GOAL, 1.0)
     pts = check_against_oracles(nf)
@@ -148,8 +141,10 @@ def test_far_spurious_minimum_is_reported():
     assert len(mins) == 1
     assert FAR_WORLD.clearance(mins[0].position) > 5.0
     # scipy minimising psi (not phi) from many starts ends at the goal or at
-    # a reported minimum, nowhere else
-    starts = random_free_points(FAR_WORLD, 24, 5, margin=0.2)
+    # a reported minimum, nowhere else (starts: a grid over the free space)
+    t = np.linspace(-0.85, 0.85, 6) * FAR_WORLD.boundary.radius
+    starts = np.stack(np.meshgrid(t, t), -1).reshape(-1, 2) + FAR_WORLD.boundary.center
+    starts = starts[FAR_WORLD.clearance(starts) > 0.2]
     targets = np.array([p.position for p in pts if p.kind == "minimum"])
     hits = set()
 
@@ -183,8 +178,7 @@ def _n_spurious(w, goal, k):
 def test_either_side_of_a_validity_transition():
     """Locate (by bisection) the k where a spurious minimum disappears and
     compare both sides with brute force."""
-    w = random_world(4, 2, rmin=1.0, rmax=3.0)
-    goal = random_free_points(w, 1, 5, margin=0.3)[0]
+    w, goal = FOLD_WORLD, FOLD_GOAL
     lo, hi = 2.0, 3.0
     assert _n_spurious(w, goal, lo) >= 1 and _n_spurious(w, goal, hi) == 0
     for _ in range(12):
@@ -254,9 +248,12 @@ def test_no_obstacles():
 def test_newton_refine():
     w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
     nf = NavigationFunction(w, [-5, 0], 4.0)
-    pts = random_free_points(w, 200, 1, margin=0.01)
+    t = np.linspace(-9.9, 9.9, 16) + 1e-3 * np.pi  # off the symmetry axis
+    pts = np.stack(np.meshgrid(t, t), -1).reshape(-1, 2)
+    pts = pts[w.clearance(pts) > 0.01]
+    n = len(pts)
     x, ok = newton_refine(nf, pts)
-    assert x.shape == (200, 2) and ok.shape == (200,)
+    assert x.shape == (n, 2) and ok.shape == (n,)
     assert np.all(w.contains(x))
     saddle = critical_points(nf)[1].position
     assert ok.any()
@@ -273,8 +270,7 @@ def test_degenerate_fold_warns_and_falls_back():
     """At a fold (det H = 0 to rounding) no certificate is possible: the
     search gives up quickly, warns, and Newton from the open cells still
     finds the nearly merged pair's neighbourhood."""
-    w = random_world(4, 2, rmin=1.0, rmax=3.0)
-    goal = random_free_points(w, 1, 5, margin=0.3)[0]
+    w, goal = FOLD_WORLD, FOLD_GOAL
     lo, hi = 2.0, 3.0
     while hi - lo > 1e-12:  # bisect the fold to rounding level
         mid = 0.5 * (lo + hi)
@@ -307,7 +303,7 @@ def test_degenerate_fold_warns_and_falls_back():
 # certificate kernels (navfn._certify) against independent oracles
 from navfn._certify import bounds, cells, points, subdivision  # noqa: E402
 
-from ._random_worlds import psi_record as P  # noqa: E402
+from ._worlds import psi_record as P  # noqa: E402
 
 _cell = st.tuples(st.floats(0, 2 * np.pi), st.floats(1e-3, 1.0), st.floats(1e-3, 2.0))
 
@@ -374,15 +370,20 @@ def test_parallelogram_distance_is_a_tight_lower_bound(v):
         assert lb >= 0.7 * (sampled - step) - 1e-12
 
 
-@pytest.mark.parametrize("seed,m,k", [(1, 4, 2.0), (2, 8, 10.0), (3, 1, 3.0)])
-def test_open_cell_derivatives_match_grad_hess(seed, m, k):
+@settings(max_examples=25)
+@given(
+    worlds_and_points(n=1, min_obstacles=1, max_obstacles=8),
+    st.sampled_from([2.0, 3.0, 10.0]) | st.floats(0.5, 100.0),
+)
+def test_open_cell_derivatives_match_grad_hess(wg, k):
     """The certificate's fused centre gradient/Hessian equal grad_hess."""
-    w = random_world(seed, m)
-    nf = NavigationFunction(w, random_free_points(w, 1, seed)[0], k)
+    w, goals = wg
+    nf = NavigationFunction(w, goals[0], k)
     t = np.linspace(-nf.R0, nf.R0, 40)
     X = np.stack(np.meshgrid(t, t), -1).reshape(-1, 2)
     geo = cells.cell_tests(P(nf), X, nf.R0 / 80)
-    assert len(geo.open_) > 0
+    # (small obstacles can leave no open cell on this grid: nothing to check)
+    assume(len(geo.open_) > 0)
     g, H, _, tabs = points.grad_hess(P(nf), X[geo.open_])
     scale = tabs[:, None]
     assert np.all(np.abs(geo.g - g) <= 1e-12 * scale)

@@ -6,15 +6,14 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from navfn import NavigationFunction
 from navfn._kernels import evaluate, geometry
 from topo import Disk, InvalidWorldError, SphereWorld
 
-from ..strategies import free_points, worlds_with_goals
-from ._random_worlds import random_free_points, random_world
+from ..strategies import free_points, worlds_and_points, worlds_with_goals
 
 KS = [1, 3, 10, 100, 1000]
 
@@ -67,9 +66,25 @@ def _close(a, b, rtol, atol=0.0):
     return np.all(np.abs(a - b) <= rtol * scale + atol)
 
 
-WORLD = random_world(7, 4)
-GOAL = random_free_points(WORLD, 1, 11, margin=1.0)[0]
-PTS = random_free_points(WORLD, 4, 3, margin=0.05)
+# A fixed world of four disks (once drawn at random) for the mpmath checks.
+WORLD = SphereWorld(
+    Disk([1.2509546660466695, 3.9721380096957546], 10.0),
+    [
+        Disk([0.06534034655392706, 7.608153122742143], 1.6410971043923097),
+        Disk([1.4990984924573214, 3.4552000308671555], 1.7976855126340192),
+        Disk([-2.9556672744221553, 5.484337236729765], 0.8454809793612373),
+        Disk([7.5667947485403095, 3.7935254930688873], 1.2072772143327253),
+    ],
+)
+GOAL = np.array([3.3961784658218255, 6.845295702165523])
+PTS = np.array(
+    [
+        [-1.6452125998767153, 0.061477473749962375],
+        [-1.7167855321687027, -4.472976828868388],
+        [-0.7725904413576647, 11.328867500762879],
+        [4.318859350915864, 4.000862017033977],
+    ]
+)
 
 
 @pytest.mark.parametrize("k", KS)
@@ -114,17 +129,19 @@ def _fd_grad(f, p, h):
 
 
 @given(
-    seed=st.integers(0, 10_000),
-    m=st.integers(0, 6),
-    k=st.sampled_from([0.5, 1.0, 2.5, 3.0, 10.0, 100.0, 1000.0]),
+    st.data(),
+    worlds_and_points(n=1, margin=0.03, max_obstacles=6),
+    st.sampled_from([0.5, 1.0, 2.5, 3.0, 10.0, 100.0, 1000.0]),
 )
-def test_derivatives_match_finite_differences(seed, m, k):
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=0.3)[0]
+def test_derivatives_match_finite_differences(data, wg, k):
+    w, goals = wg
+    goal = goals[0]
+    R0 = w.boundary.radius
     nf = NavigationFunction(w, goal, k)
-    p = random_free_points(w, 30, seed + 2, margin=0.05)
-    p = p[np.hypot(*(p - goal).T) > 0.05]
-    h = 1e-6
+    p = data.draw(free_points(w, 30, margin=0.005))
+    p = p[np.hypot(*(p - goal).T) > 0.005 * R0]
+    assume(len(p) > 0)
+    h = 1e-7 * R0  # (steps and margins relative to R0: 1e-6 at R0 = 10)
     fd = _fd_grad(nf.psi, p, h)
     assert np.allclose(nf.psi_gradient(p), fd, rtol=1e-5, atol=1e-5 * np.abs(fd).max())
     fdh = _fd_grad(nf.psi_gradient, p, h)
@@ -259,7 +276,10 @@ def test_special_values():
         assert np.all(np.isnan(nf.direction(out)))
     # value is increasing in psi and lies in (0, 1) in free space
     nf = NavigationFunction(w, [0, 1], 2.0)
-    p = random_free_points(w, 500, 0, margin=1e-6)
+    t = np.linspace(-5, 5, 28) + 1e-3 * np.pi
+    p = np.stack(np.meshgrid(t + 1, t - 1), -1).reshape(-1, 2)  # about c0
+    p = p[w.clearance(p) > 1e-6]
+    assert len(p) > 400
     v, s = nf.value(p), nf.psi(p)
     assert np.all((v > 0) & (v < 1))
     o = np.argsort(s)

@@ -28,12 +28,13 @@ from navfn import (
 from navfn._certify import bounds, kantorovich, points, subdivision
 from topo import Disk, SphereWorld
 
-from ..strategies import free_points, worlds_with_goals
+from ..strategies import free_points, worlds_and_points, worlds_with_goals
 from ._mp_oracle import mp_psi
-from ._random_worlds import psi_record as P
-from ._random_worlds import random_free_points, random_world
+from ._worlds import FAR_GOAL, FAR_WORLD, FOLD_GOAL, FOLD_WORLD
+from ._worlds import psi_record as P
 
 SAFETY = bounds.SAFETY  # the bounds are compared after dividing it out
+_unit = st.floats(0.0, 1.0)
 
 
 # --------------------------------------------------------------------------
@@ -123,13 +124,14 @@ def mp_third(nf, p, dps=30):
         return [float(mp.diff(psi, (x, y), (3 - i, i))) for i in range(4)]
 
 
-def disc_points(X, h, targets, rng, n_ring=48, n_in=40):
+def disc_points(X, h, targets, unit, n_ring=48):
     """Dense samples of the closed disc ``|y - X| <= h``: centre, boundary
-    ring, uniform interior and the boundary point nearest each target."""
+    ring, interior points (from ``unit`` (n, 2) in [0, 1], uniform by area)
+    and the boundary points nearest and farthest from each target."""
     th = np.linspace(0, 2 * np.pi, n_ring, endpoint=False)
     ring = X + h * np.c_[np.cos(th), np.sin(th)]
-    rr = h * np.sqrt(rng.uniform(size=n_in))
-    ta = rng.uniform(0, 2 * np.pi, n_in)
+    rr = h * np.sqrt(unit[:, 0])
+    ta = 2 * np.pi * unit[:, 1]
     inner = X + rr[:, None] * np.c_[np.cos(ta), np.sin(ta)]
     u = targets - X
     near = X + h * u / np.hypot(u[:, 0], u[:, 1])[:, None]
@@ -137,10 +139,16 @@ def disc_points(X, h, targets, rng, n_ring=48, n_in=40):
     return np.vstack([X[None], ring, inner, near, far])
 
 
-def _world(seed, m, k, margin=0.3):
-    w = random_world(seed, m)
-    goal = random_free_points(w, 1, seed + 1, margin=margin)[0]
-    return NavigationFunction(w, goal, k)
+def free_samples(world, n, rng):
+    """``n`` points uniform in ``world``'s free space (rejection sampling)."""
+    c0, R0 = world.boundary.center, world.boundary.radius
+    out = np.empty((0, 2))
+    while len(out) < n:
+        rho = R0 * np.sqrt(rng.uniform(size=4 * n))
+        th = rng.uniform(0, 2 * np.pi, 4 * n)
+        p = c0 + rho[:, None] * np.c_[np.cos(th), np.sin(th)]
+        out = np.vstack([out, p[world.clearance(p) > 0]])
+    return out[:n]
 
 
 # --------------------------------------------------------------------------
@@ -152,9 +160,8 @@ def _world(seed, m, k, margin=0.3):
     st.floats(0.05, 0.999),
     st.floats(0, 2 * np.pi),
     st.sampled_from([1.0, 3.0, 40.0]),
-    st.integers(0, 2**31 - 1),
 )
-def test_disc_bounds_exceed_sampled_third_derivatives(data, wgk, frac, th, k, seed):
+def test_disc_bounds_exceed_sampled_third_derivatives(data, wgk, frac, th, k):
     """On a free disc, ``K_e, K_f`` (divided by the safety factor 1.05, so a
     bound without the margin must already hold) exceed
     ``||D^3 psi(y)[., e, .]||`` and ``||D^3 psi(y)[., f, .]||`` at dense
@@ -171,9 +178,9 @@ def test_disc_bounds_exceed_sampled_third_derivatives(data, wgk, frac, th, k, se
     assert valid[0] and np.isfinite(K[0]) and np.isfinite(Ke[0]) and np.isfinite(Kf[0])
     _, K2, Ke2, Kf2 = bounds.dir_bounds(P(nf), X, h, e, full=False, ball=True)
     assert K2 is None and Ke2[0] == Ke[0] and Kf2[0] == Kf[0]
-    rng = np.random.default_rng(seed)  # dense samples of the disc
     targets = np.vstack([w.centers, nf.goal[None], w.boundary.center[None] + 1e-9])
-    y = disc_points(x, h, targets, rng)
+    u = data.draw(st.lists(_unit, min_size=80, max_size=80))
+    y = disc_points(x, h, targets, np.reshape(u, (40, 2)))  # dense samples
     # (the ring, the points nearest / farthest from each obstacle centre,
     # the goal and c0 - the farthest from c0 maximises the workspace term)
     assert np.all(w.clearance(y) > 0)
@@ -182,25 +189,31 @@ def test_disc_bounds_exceed_sampled_third_derivatives(data, wgk, frac, th, k, se
         nrm = np.abs(np.linalg.eigvalsh(fd_dir_third(nf, y, v))).max(axis=1)
         assert np.all(nrm <= bound / SAFETY * (1 + 1e-6)), (nrm.max(), bound)
     # the full bound against D^3[v, v, v] in random directions
-    ta = rng.uniform(0, 2 * np.pi, len(y))
+    n_y = len(y)
+    ta = 2 * np.pi * np.array(data.draw(st.lists(_unit, min_size=n_y, max_size=n_y)))
     vv = np.c_[np.cos(ta), np.sin(ta)]
     Mv = fd_dir_third(nf, y, vv)
     d3 = np.abs(np.einsum("ni,nij,nj->n", vv, Mv, vv))
     assert np.all(d3 <= K[0] / SAFETY * (1 + 1e-6))
 
 
-@pytest.mark.parametrize("seed,m,k", [(3, 3, 2.0), (11, 1, 6.0), (5, 4, 1.0)])
-def test_disc_bounds_against_mpmath_at_the_nearest_points(seed, m, k):
+@settings(max_examples=10)
+@given(
+    st.data(),
+    worlds_and_points(n=1, margin=0.03, min_obstacles=1, max_obstacles=4),
+    st.sampled_from([1.0, 2.0, 6.0, 40.0]),
+    st.floats(0, 2 * np.pi),
+)
+def test_disc_bounds_against_mpmath_at_the_nearest_points(data, wg, k, th):
     """mpmath third derivatives at the disc's point nearest each obstacle
     (where the obstacle terms peak) stay under ``K_e``, ``K_f``; the finite
     differences used above agree with mpmath there."""
-    nf = _world(seed, m, k)
-    w = nf.world
-    x = random_free_points(w, 1, seed + 7, margin=0.5)[0]
+    w, goals = wg
+    nf = NavigationFunction(w, goals[0], k)
+    x = data.draw(free_points(w, 1, margin=0.05))[0]
     clear = min(float(w.clearance(x[None])[0]), float(np.hypot(*(x - nf.goal))))
+    assume(clear > 1e-3 * nf.R0)
     h = 0.9 * clear
-    rng = np.random.default_rng(seed)
-    th = rng.uniform(0, 2 * np.pi)
     e = np.array([[np.cos(th), np.sin(th)]])
     f = np.array([-e[0, 1], e[0, 0]])
     valid, _, Ke, Kf = bounds.dir_bounds(P(nf), (x - nf.c0)[None], h, e, ball=True)
@@ -406,24 +419,26 @@ H_FRACS = (1e-5, 1e-4, 1e-3, 1e-2, 3e-2, 0.1)  # cell half-widths / R0
 @pytest.mark.slow
 @settings(max_examples=10)
 @given(
-    st.integers(0, 100_000),
-    st.integers(1, 4),
+    worlds_and_points(n=1, margin=0.03, min_obstacles=1, max_obstacles=4),
     st.sampled_from([1.0, 2.0, 4.0, 20.0]),
+    st.floats(-5, -0.5),
+    st.integers(0, 2**31 - 1),
 )
-def test_root_cells_are_sound_on_random_worlds(seed, m, k):
+def test_root_cells_are_sound_on_random_worlds(wg, k, log_hf, seed):
     """Cells around the true critical points (containing them or offset up
     to 3 h), cells between pairs of them and random cells elsewhere: each
     resolved cell passes :func:`check_resolved_cells` ((a) x* within eps of
     a true root, (b) dense Newton in B(x*, s) finds only it, (c) the cell
     holds no other root).  Cells holding two roots are never resolved, and
     the tightest cells around every root are (so the test is not vacuous)."""
-    nf = _world(seed, m, k)
+    w, goals = wg
+    nf = NavigationFunction(w, goals[0], k)
     roots = dense_roots(nf, n=120)
-    assert len(roots) >= m  # at least one saddle per obstacle
+    assert len(roots) >= w.n_obstacles  # at least one saddle per obstacle
     rc = roots - nf.c0
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # dense cells: offsets, cells elsewhere
     iu, ju = np.triu_indices(len(rc), 1)
-    for hf in (*H_FRACS, 10.0 ** rng.uniform(-5, -0.5)):
+    for hf in (*H_FRACS, 10.0**log_hf):
         h = hf * nf.R0
         n = len(rc)
         q = np.vstack(
@@ -433,7 +448,7 @@ def test_root_cells_are_sound_on_random_worlds(seed, m, k):
                 rc,  # the root at the centre, on an edge, at a corner
                 rc + [h, 0.0],
                 rc - [h, h],
-                random_free_points(nf.world, 40, seed + int(1 / hf)) - nf.c0,
+                free_samples(w, 40, rng) - nf.c0,
             ]
         )
         ok, _, roots = check_resolved_cells(nf, q, h, roots, rng)
@@ -471,10 +486,6 @@ def test_root_cells_certify_a_well_conditioned_saddle():
         assert np.all(np.hypot(*(x - root).T) <= eps + 1e-12 * nf.R0)
         ok, _, _ = check_resolved_cells(nf, q, h, root, rng)
         assert ok.all()
-
-
-FOLD_WORLD = random_world(4, 2, rmin=1.0, rmax=3.0)
-FOLD_GOAL = random_free_points(FOLD_WORLD, 1, 5, margin=0.3)[0]
 
 
 @functools.cache
@@ -578,34 +589,24 @@ def assert_matches_dense_newton(nf, n=250, extra=None):
     return res
 
 
-E2E_WORLDS = [  # (seed, obstacles, k)
-    (101, 1, 1.0),
-    (102, 2, 2.0),
-    (103, 3, 4.0),
-    (104, 4, 20.0),
-    (105, 5, 1.5),
-    (106, 6, 3.0),
-    (107, 2, 1.0),
-    (108, 3, 8.0),
-    (109, 8, 2.5),
-    (110, 4, 100.0),
-]
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("seed,m,k", E2E_WORLDS)
-def test_find_critical_points_matches_dense_newton(seed, m, k):
-    w = random_world(seed, m, rmin=0.4, rmax=1.8)
-    goal = random_free_points(w, 1, seed + 1, margin=0.3)[0]
-    res = assert_matches_dense_newton(NavigationFunction(w, goal, k))
-    assert res.n_root_cells >= m  # one saddle per obstacle, each certified
+@settings(max_examples=10)
+@given(
+    worlds_and_points(
+        n=1, margin=0.03, min_obstacles=1, max_obstacles=8, r_range=(0.04, 0.18)
+    ),
+    st.sampled_from([1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 8.0, 20.0, 100.0]),
+)
+def test_find_critical_points_matches_dense_newton(wg, k):
+    w, goals = wg
+    res = assert_matches_dense_newton(NavigationFunction(w, goals[0], k))
+    assert res.n_root_cells >= w.n_obstacles  # a saddle per obstacle, certified
 
 
 def test_far_spurious_minimum_matches_dense_newton():
     """A spurious minimum with clearance > 5 (found by searching seeds, as
     in test_critical): certified and equal to the oracle."""
-    w = random_world(38, 2, rmin=1.0, rmax=3.0)
-    goal = random_free_points(w, 1, 39, margin=0.3)[0]
+    w, goal = FAR_WORLD, FAR_GOAL
     res = assert_matches_dense_newton(NavigationFunction(w, goal, 1.0))
     mins = [p for p in res.points[1:] if p.kind == "minimum"]
     assert len(mins) == 1 and w.clearance(mins[0].position) > 5.0
