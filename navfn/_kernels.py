@@ -520,8 +520,8 @@ def project(geo: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def solve2(h: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(H^-1 g, det H)`` for stacks of symmetric 2x2 systems."""
     a, b, c = h[:, 0, 0], h[:, 0, 1], h[:, 1, 1]
-    det = a * c - b * b
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        det = a * c - b * b
         x = (c * g[:, 0] - b * g[:, 1]) / det
         y = (a * g[:, 1] - b * g[:, 0]) / det
     return np.stack([x, y], axis=1), det

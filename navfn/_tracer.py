@@ -167,7 +167,10 @@ def trace(
     extremum of its own kind or at a saddle it runs into (end point = the
     Newton-polished critical point); a start at a critical point gives a
     two-point curve (unless ``check_start`` is false: starts next to a
-    saddle on purpose, as for stable manifolds).  Returns the polylines
+    saddle on purpose, as for stable manifolds).  A start already within the
+    stopping radius of the goal (descent, ``1e-2 sqrt(tol) R0``) or of a
+    boundary (ascent) has arrived: its curve is the start and the goal (or
+    the projection), one point if they coincide.  Returns the polylines
     (absolute coordinates) and an end-reason code array
     (:data:`END_REASONS`).
     """
@@ -233,17 +236,30 @@ def trace(
     first = boundary if ascent else at_goal
     reason = np.full(n, 4)
     paths: list[np.ndarray] = [y0[i : i + 1].copy() for i in range(n)]
-    g0, own0 = critical(y0, gl, ks)
-    still = (g0 < 0) & check_start  # already at a critical point
-    if not ascent:
-        still &= np.hypot(*(y0 - gl).T) > rstop
+    # A start already inside the stopping radius of the goal (descent) or of
+    # a boundary (ascent) has arrived: the events fire only on crossing in.
+    if ascent:
+        arrived = boundary(0.0, y0, gl, ks) <= 0
+        landing = _k.project(geo, y0[arrived])[0] if arrived.any() else None
+    else:
+        arrived = at_goal(0.0, y0, gl, ks) <= 0
+        landing = gl[arrived]
+    for j, i in enumerate(np.flatnonzero(arrived)):
+        same = np.array_equal(y0[i], landing[j])
+        paths[i] = y0[i : i + 1].copy() if same else np.vstack([y0[i], landing[j]])
+    reason[arrived] = 0 if ascent else 1
+    g0, own0 = np.ones(n), np.zeros(n, dtype=bool)
+    if check_start and not arrived.all():
+        rest = np.flatnonzero(~arrived)
+        g0[rest], own0[rest] = critical(y0[rest], gl[rest], ks[rest])
+    still = g0 < 0  # already at a critical point
     if np.any(still):
         ie = np.flatnonzero(still)
         q = polish(geo, y0[ie], gl[ie], ks[ie])
         for j, i in enumerate(ie):
             paths[i] = np.vstack([y0[i], q[j]])
         reason[ie] = np.where(own0[ie], 2 if not ascent else 3, 6)
-    run = np.flatnonzero(~still)
+    run = np.flatnonzero(~still & ~arrived)
     if run.size:
         res = solve_batch(
             field,

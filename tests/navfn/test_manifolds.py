@@ -7,12 +7,13 @@ scipy's solve_ivp; winding numbers by angle summation; shapely intersections.
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
 from navfn import (
+    FlowStatus,
     NavigationFunction,
     SeparatrixCrossing,
     crosses_separatrix,
@@ -21,6 +22,7 @@ from navfn import (
     separatrices,
     separatrices_many,
     stable_manifold,
+    trace_flows,
 )
 from topo import Disk, PathError, SphereWorld
 
@@ -325,10 +327,6 @@ def test_flow_paths_reach_the_goal_descending(data, wg, k):
     w, goal = wg
     nf = NavigationFunction(w, goal, k)
     pts = data.draw(free_points(w, 10, margin=1e-4))  # clearance > 1e-3
-    # starts inside the radius 1e-2 sqrt(tol) R0 (1e-5) in which the goal
-    # counts as reached run the step budget out instead of ending there (a
-    # flow bug these strategies found, not fixed yet): keep them outside it
-    pts = pts[np.hypot(*(pts - goal).T) > 2e-5]
     paths = flow_paths(nf, pts)
     for p0, path in zip(pts, paths, strict=True):
         assert np.array_equal(path[0], p0) and np.array_equal(path[-1], goal)
@@ -342,8 +340,6 @@ def test_flow_path_matches_solve_ivp(data, wg):
     w, goal = wg
     nf = NavigationFunction(w, goal, 8.0)
     starts = data.draw(free_points(w, 3, margin=0.02))  # clearance > 0.2
-    starts = starts[np.hypot(*(starts - goal).T) > 2e-5]  # (as above)
-    assume(len(starts))
     for p0 in starts:
         path = flow_path(nf, p0, 1e-10)
         arc = np.concatenate([[0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
@@ -351,6 +347,24 @@ def test_flow_path_matches_solve_ivp(data, wg):
         ref = solve_ivp(normalised(nf, -1.0), (0, s), p0, rtol=1e-12, atol=1e-13)
         x = np.array([np.interp(s, arc, path[:, j]) for j in range(2)])
         assert np.hypot(*(x - ref.y[:, -1])) < 1e-5
+
+
+@pytest.mark.parametrize("offset", [0.0, 5e-7, 0.5, 0.9, 0.999])
+def test_flow_starting_inside_the_goal_radius_ends_at_the_goal(offset):
+    # the goal counts as reached within 1e-2 sqrt(tol) R0 (1e-5 R0 at the
+    # default tol); a start inside that radius used to run the step budget out
+    # (found by the strategies of tests/strategies.py)
+    w = SphereWorld(Disk([0, 0], 10), [Disk([3, 0], 1)])
+    nf = NavigationFunction(w, [-5, 0], 4)
+    radius = 1e-2 * np.sqrt(1e-8) * 10
+    p0 = nf.goal + offset * radius * np.array([0.6, -0.8])
+    (r,) = trace_flows(nf, [p0])
+    assert r.status is FlowStatus.GOAL
+    assert np.array_equal(r.path[0], p0) and np.array_equal(r.path[-1], nf.goal)
+    assert len(r.path) == (1 if offset == 0 else 2)
+    # just outside the radius the integrator runs and arrives as well
+    (r,) = trace_flows(nf, [nf.goal + 1.5 * radius * np.array([0.6, -0.8])])
+    assert r.status is FlowStatus.GOAL and len(r.path) > 2
 
 
 def test_flow_path_falls_into_a_spurious_minimum_and_manifold_separates():
