@@ -445,7 +445,9 @@ def test_simulate_candidate_rerun_and_confirmation(
     import analysis
 
     calls: list[dict] = []
-    monkeypatch.setattr(analysis.simulation, "simulate", _fake_simulate(outcomes, calls))
+    monkeypatch.setattr(
+        analysis.simulation, "simulate", _fake_simulate(outcomes, calls)
+    )
     rep = feasibility_report(covered_pair(), simulate=True)
     sim = rep.simulation
     assert rep.verdict == "covered"
@@ -467,7 +469,9 @@ def test_simulate_open_problem_is_reported_not_judged(monkeypatch):
     import analysis
 
     calls: list[dict] = []
-    monkeypatch.setattr(analysis.simulation, "simulate", _fake_simulate(["stalled"], calls))
+    monkeypatch.setattr(
+        analysis.simulation, "simulate", _fake_simulate(["stalled"], calls)
+    )
     rep = feasibility_report(split_pair(), simulate=True)
     assert rep.verdict == "open" and rep.counterexample is False
     assert len(calls) == 1 and "predicts nothing" in rep.simulation["note"]
