@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import pytest
+import distributed  # the test extra installs it (make test: '.[test,dask]')
 
 from analysis.study import StudyDB, null_trial, run_study
 
 from .test_study import comparable
-
-distributed = pytest.importorskip("distributed")
 
 
 def test_dask_local_cluster_gives_the_same_rows(tmp_path, monkeypatch):
