@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import tempfile
 from collections.abc import Callable, Sequence
@@ -35,7 +36,9 @@ __all__ = [
     "json_option",
     "load",
     "emit_json",
+    "finite",
     "check_output_paths",
+    "check_output_dir",
     "write_outputs",
 ]
 
@@ -102,6 +105,18 @@ def emit_json(obj: Any) -> None:
     click.echo(json.dumps(obj, indent=2, allow_nan=False))
 
 
+def finite(
+    ctx: click.Context, param: click.Parameter, value: float | None
+) -> float | None:
+    """Click callback: refuse NaN and infinities (``FloatRange`` lets NaN through).
+
+    A usage error naming the option (exit 2).
+    """
+    if value is not None and not math.isfinite(value):
+        raise click.BadParameter(f"must be finite, got {value}")
+    return value
+
+
 def check_output_paths(paths: Sequence[tuple[str, Path | None]]) -> None:
     """Refuse output paths that cannot be written, before any work is done.
 
@@ -117,6 +132,23 @@ def check_output_paths(paths: Sequence[tuple[str, Path | None]]) -> None:
             raise BadInput(f"{option}: {path} is a directory")
         if not parent.is_dir():
             raise BadInput(f"{option}: directory {parent} does not exist")
+
+
+def check_output_dir(option: str, path: Path | None) -> None:
+    """Refuse an output directory that cannot be made, before any work is done.
+
+    ``path`` (``None``: not requested) is either a directory or does not
+    exist yet (it is created later, with its missing parents); a file in its
+    place or in place of one of its parents raises :class:`BadInput` naming
+    the option (exit 2, nothing written).
+    """
+    if path is None:
+        return
+    p = path
+    while not p.exists() and p.parent != p:
+        p = p.parent
+    if not p.is_dir():
+        raise BadInput(f"{option}: {p} is not a directory")
 
 
 def write_outputs(

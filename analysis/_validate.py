@@ -27,6 +27,7 @@ from topo import ScenarioError
 __all__ = [
     "MAX_BYTES",
     "MAX_DEPTH",
+    "MAX_MAGNITUDE",
     "DuplicateKeyDict",
     "check_depth",
     "check_keys",
@@ -50,6 +51,13 @@ MAX_BYTES = 32 * 1024 * 1024
 
 MAX_DEPTH = 32
 """Deepest nesting of arrays/objects accepted (the document itself is level 1)."""
+
+MAX_MAGNITUDE = 1e12
+"""Largest magnitude of any number in a scenario.
+
+Far beyond any real workspace, and far below where squared lengths or the
+navigation functions' powers overflow (about 1e150).
+"""
 
 _PLAIN = (int, float)  # exact types: bool is excluded on purpose
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -189,6 +197,10 @@ def check_real(
     """Range checks shared by the loader and direct construction."""
     if not math.isfinite(x):
         raise ScenarioError(path, f"must be finite, got {x}")
+    if abs(x) > MAX_MAGNITUDE:
+        raise ScenarioError(
+            path, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {x!r}"
+        )
     if positive and not x > 0:
         raise ScenarioError(path, f"must be positive, got {x!r}")
     if nonnegative and not x >= 0:
@@ -206,7 +218,7 @@ def get_int(value: Any, path: str) -> int:
 
 
 def get_point(value: Any, path: str) -> tuple[float, float]:
-    """``value`` as an ``[x, y]`` pair of finite numbers."""
+    """``value`` as an ``[x, y]`` pair of finite numbers (at most ``MAX_MAGNITUDE``)."""
     if type(value) is list and len(value) == 2:
         x, y = value
         # Fast path (no path strings built): two plain finite floats/ints.
@@ -216,8 +228,8 @@ def get_point(value: Any, path: str) -> tuple[float, float]:
             except OverflowError:
                 pass
             else:
-                if math.isfinite(fx) and math.isfinite(fy):
-                    return fx, fy
+                if abs(fx) <= MAX_MAGNITUDE and abs(fy) <= MAX_MAGNITUDE:
+                    return fx, fy  # NaN fails the test: checked below
     if not isinstance(value, list):
         raise ScenarioError(path, f"expected [x, y], got {_type_name(value)}")
     if len(value) != 2:

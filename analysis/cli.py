@@ -33,6 +33,7 @@ from ._clikit import (
     BadInput,
     check_output_paths,
     emit_json,
+    finite,
     handle_errors,
     json_option,
     load,
@@ -40,7 +41,7 @@ from ._clikit import (
     write_outputs,
 )
 from ._study.cli import study
-from ._validate import one_line
+from ._validate import MAX_MAGNITUDE, one_line
 from .scenario import Scenario
 from .summary import cycles_summary, graph_summary
 
@@ -308,9 +309,18 @@ def check(
 @click.option(
     "--coupling", type=click.Choice(["cooperative", "one_sided"]), default=None
 )
-@click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=None)
 @click.option(
-    "--max-time", "max_time", type=click.FloatRange(min=0, min_open=True), default=None
+    "--dt",
+    type=click.FloatRange(min=0, min_open=True, max=MAX_MAGNITUDE),
+    default=None,
+    callback=finite,
+)
+@click.option(
+    "--max-time",
+    "max_time",
+    type=click.FloatRange(min=0, min_open=True, max=MAX_MAGNITUDE),
+    default=None,
+    callback=finite,
 )
 @json_option
 @handle_errors
@@ -348,6 +358,7 @@ def simulate(
     from .simulation import simulate as run_simulation
 
     s = load(scenario)
+    _check_step(s, dt, max_time)
     check_output_paths(
         [("--out", out_file), ("--plot", plot_file), ("--animate", anim_file)]
     )
@@ -394,6 +405,18 @@ def _save_report_plot(rep: Any, s: Scenario, path: Path) -> None:
     from .plot import plot_report
 
     write_outputs([("--plot", path, lambda p: _save_figure(plot_report(rep, s), p))])
+
+
+def _check_step(s: Scenario, dt: float | None, max_time: float | None) -> None:
+    """Refuse ``--dt`` / ``--max-time`` with ``dt > max_time`` (exit 2).
+
+    The same rule as the scenario's ``control.dt``, for the values in effect.
+    """
+    step = s.control.dt if dt is None else dt
+    limit = s.control.max_time if max_time is None else max_time
+    if step > limit:
+        option = "--dt" if dt is not None else "--max-time"
+        raise BadInput(f"{option}: dt {step!r} exceeds max_time {limit!r}")
 
 
 def _check_animation_suffix(path: Path | None) -> None:

@@ -188,6 +188,21 @@ CORPUS = [
         "world.obstacles[0]",
     ),  # fmt: skip
     ('{"rho_max": 1, "rho_max": 2}', "rho_max: duplicate key"),
+    # huge numbers: refused by the loader, not an overflow in the report
+    (
+        json.dumps(
+            _doc(
+                world={"boundary": {"center": [0, 0], "radius": 1e308}, "obstacles": []}
+            )
+        ),
+        "world.boundary.radius: must be at most 1e+12 in magnitude, got 1e+308",
+    ),  # fmt: skip
+    (json.dumps(_doc(rho_max=1e300)), "rho_max: must be at most 1e+12 in magnitude"),
+    (json.dumps(_doc(control={"k": 1e308})), "control.k: must be at most 1e+12"),
+    (
+        json.dumps(_doc(robots=[{"start": [1e13, 0], "goal": [-6, -2]}])),
+        "robots[0].start[0]: must be at most 1e+12 in magnitude, got 10000000000000.0",
+    ),
     ("[1, 2, 3]", ""),
     ("", "file: "),
 ]

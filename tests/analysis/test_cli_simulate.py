@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -15,6 +16,7 @@ from topo import Disk, Polygon, SphereWorld, World
 
 from .test_simulate import range_case
 
+FIG7 = Path(__file__).resolve().parents[2] / "examples" / "fig7.json"
 DISK = SphereWorld(Disk([0, 0], 10), [Disk([0, 0], 1)])
 
 
@@ -190,3 +192,43 @@ def test_real_subprocess(easy):
     )
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["outcome"] == "success"
+
+
+def test_huge_world_is_bad_input_not_an_overflow(tmp_path):
+    """A radius the loader used to accept crashed the run (OverflowError, exit 1)."""
+    p = tmp_path / "huge.json"
+    d = json.loads(FIG7.read_text())
+    d["world"]["boundary"]["radius"] = 1e308
+    p.write_text(json.dumps(d))
+    r = run("simulate", p)
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr == (
+        "Error: world.boundary.radius: must be at most 1e+12 in magnitude, got 1e+308\n"
+    )
+    assert isinstance(r.exception, SystemExit)
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["huge.json"]
+
+
+@pytest.mark.parametrize(
+    ("option", "value"), [("--dt", "nan"), ("--dt", "inf"), ("--max-time", "nan")]
+)
+def test_non_finite_step_options_refused(easy, monkeypatch, option, value):
+    _no_simulation(monkeypatch)
+    r = run("simulate", easy, option, value)
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    # NaN passes click's FloatRange (comparisons are false): the callback
+    # names it; inf is above the range's maximum (1e12)
+    assert r.stderr.splitlines()[-1].startswith(
+        f"Error: Invalid value for '{option}': "
+    )
+    assert ("must be finite, got nan" in r.stderr) == (value == "nan")
+
+
+def test_dt_above_max_time_refused_like_the_file_key(easy, monkeypatch):
+    _no_simulation(monkeypatch)  # easy: dt 0.05, max_time 30
+    r = run("simulate", easy, "--dt", "1", "--max-time", "0.5")
+    assert r.exit_code == 2
+    assert r.stderr == "Error: --dt: dt 1.0 exceeds max_time 0.5\n"
+    r = run("simulate", easy, "--max-time", "0.01")
+    assert r.exit_code == 2
+    assert r.stderr == "Error: --max-time: dt 0.05 exceeds max_time 0.01\n"
