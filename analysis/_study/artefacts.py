@@ -93,11 +93,11 @@ def write_counterexamples(
     >>> [(g["trial"], g["files"][0].name) for g in got]
     [(1, 'tiny-seed0-trial1.json')]
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    with StudyDB(db) as store:
+    with StudyDB(db) as store:  # a bad database: nothing created
         family, seed = _family_of(store)
         trials = _confirmed_trials(store)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     written = []
     for t in trials:
         s = sample_scenario(family, seed, t)

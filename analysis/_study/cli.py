@@ -7,12 +7,26 @@ from pathlib import Path
 
 import click
 
-from .._clikit import EXIT_FINDING, BadInput, emit_json, handle_errors
+from .._clikit import (
+    EXIT_FINDING,
+    BadInput,
+    check_output_dir,
+    check_output_paths,
+    emit_json,
+    finite,
+    handle_errors,
+)
 from ..families import FAMILIES, SamplingError, get_family, sample_scenario
 from ..scenario import save_scenario
 from .storage import StudyMismatch
 
 __all__ = ["study"]
+
+
+def _remove_db(db: Path) -> None:
+    """Remove a study database and its SQLite side files (WAL, shared memory)."""
+    for suffix in ("", "-wal", "-shm", "-journal"):
+        Path(f"{db}{suffix}").unlink(missing_ok=True)
 
 
 def _family(name: str):
@@ -30,7 +44,7 @@ _family_option = click.option(
 )
 _seed_option = click.option(
     "--seed",
-    type=click.IntRange(min=0),
+    type=click.IntRange(min=0, max=2**63 - 1),  # an SQLite INTEGER
     default=0,
     show_default=True,
     help="Study seed: scenario i comes from SeedSequence([seed, i]).",
@@ -71,8 +85,9 @@ def study() -> None:
 )
 @click.option(
     "--trial-timeout",
-    type=click.FloatRange(min=0, min_open=True),
+    type=click.FloatRange(min=0, min_open=True, max=1e9),  # setitimer's range
     default=None,
+    callback=finite,
     help="Wall-clock limit per trial, seconds (then an error row).",
 )
 @click.option("--paper-mode", is_flag=True, help="Also record a paper-mode run.")
@@ -101,13 +116,16 @@ def run_cmd(
 
     if workers is not None and scheduler is not None:
         raise BadInput("--workers: not with --scheduler")
+    check_output_paths([("--db", db)])
+    fam = _family(family)
+    created = not db.exists()
     if progress is None:
         progress = sys.stderr.isatty()
     options = {"paper_mode": True} if paper_mode else {}
     try:
         r = run_study(
             db,
-            _family(family),
+            fam,
             n,
             seed,
             workers=workers,
@@ -117,6 +135,8 @@ def run_cmd(
             progress=progress,
         )
     except (StudyMismatch, SchedulerUnavailable) as exc:
+        if created:  # e.g. no scheduler: leave no empty study behind
+            _remove_db(db)
         raise BadInput(str(exc)) from None
     state = "interrupted" if r.interrupted else "done"
     click.echo(
@@ -152,6 +172,7 @@ def report_cmd(dbs, as_json, plots):
     """
     from .report import format_report, report_plots, study_report
 
+    check_output_dir("--plots", plots)
     try:
         rep = study_report(*dbs)
         paths = report_plots(dbs, plots) if plots is not None else []
@@ -187,6 +208,7 @@ def sample_cmd(family, seed, index, output):
       swarmlink study sample --family paper-small --seed 1 --index 17 -o s17.json
       swarmlink check s17.json --simulate
     """
+    check_output_paths([("--output", output)])
     try:
         s = sample_scenario(_family(family), seed, index)
     except SamplingError as exc:
@@ -217,6 +239,7 @@ def counterexamples_cmd(db, out, figures):
     """
     from .artefacts import write_counterexamples
 
+    check_output_dir("--out", out)
     try:
         written = write_counterexamples(db, out, figures=figures)
     except StudyMismatch as exc:
@@ -255,14 +278,14 @@ def search_cmd(family, budget, seed, out, workers):
     """
     from .artefacts import search
 
-    found = search(
-        _family(family),
-        budget,
-        seed,
-        out,
-        workers=workers,
-        progress=sys.stderr.isatty(),
-    )
+    fam = _family(family)
+    check_output_dir("--out", out)
+    try:
+        found = search(
+            fam, budget, seed, out, workers=workers, progress=sys.stderr.isatty()
+        )
+    except StudyMismatch as exc:  # DIR/search.db of another configuration
+        raise BadInput(str(exc)) from None
     for f in found:
         click.echo(
             f"trial {f['trial']}: {f['robots']} robots, {f['links']} links, "

@@ -250,10 +250,10 @@ class StudyDB:
 
     def __init__(self, path: str | os.PathLike, config: StudyConfig | None = None):
         self.path = Path(path)
-        if config is None and not self.path.is_file():
-            raise StudyMismatch(f"db: {self.path}: no such study database")
-        if config is not None and self.path.exists() and not self.path.is_file():
+        if self.path.exists() and not self.path.is_file():
             raise StudyMismatch(f"db: {self.path}: not a file")
+        if config is None and not self.path.exists():
+            raise StudyMismatch(f"db: {self.path}: no such study database")
         self.conn = sqlite3.connect(self.path, isolation_level=None, timeout=30)
         try:
             self._open(config)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from analysis import load_scenario
@@ -202,3 +203,120 @@ def test_report_refuses_what_is_not_a_study(tmp_path):
         "study", "counterexamples", tmp_path / "missing.db", "--out", tmp_path / "o"
     )
     assert r.exit_code == 2 and "no such study database" in r.stderr
+
+
+def assert_one_line(r, message: str) -> None:
+    """Exit 2, exactly ``Error: message`` on stderr, no traceback."""
+    assert r.exit_code == 2, r.output
+    assert r.stderr == f"Error: {message}\n"
+    assert "Traceback" not in r.output and isinstance(r.exception, SystemExit)
+
+
+def _tiny_args(*more):
+    return ["study", "run", "--family", "tiny", "--n", 1, "--workers", 1, *more]
+
+
+def test_run_refuses_a_db_path_it_cannot_create(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    r = run(*_tiny_args("--db", tmp_path / "nodir" / "s.db"))
+    assert_one_line(r, f"--db: directory {tmp_path / 'nodir'} does not exist")
+    r = run(*_tiny_args("--db", tmp_path / "afile" / "s.db"))
+    assert_one_line(r, f"--db: directory {tmp_path / 'afile'} does not exist")
+    r = run(*_tiny_args("--db", tmp_path))
+    assert_one_line(r, f"--db: {tmp_path} is a directory")
+    assert [p.name for p in tmp_path.iterdir()] == ["afile"]
+
+
+def test_run_leaves_no_new_db_when_the_scheduler_is_unreachable(tmp_path, monkeypatch):
+    from analysis._study import execute
+
+    def unreachable(*a, **k):
+        raise execute.SchedulerUnavailable("--scheduler: cannot connect to tcp://x:1")
+
+    monkeypatch.setattr(execute, "_run_dask", unreachable)
+    db = tmp_path / "s.db"
+    args = ["study", "run", "--family", "tiny", "--n", 1, "--db", db]
+    r = run(*args, "--scheduler", "tcp://x:1")
+    assert_one_line(r, "--scheduler: cannot connect to tcp://x:1")
+    assert list(tmp_path.iterdir()) == []  # no empty study (nor -wal, -shm)
+    # an existing study is kept: only what this command created is removed
+    run_study(db, "tiny", 1, 0, workers=1, trial=null_trial)
+    r = run(*args, "--scheduler", "tcp://x:1", "--seed", 3)
+    assert r.exit_code == 2 and "made by another study configuration" in r.stderr
+    with StudyDB(db) as store:
+        assert store.finished() == {0}
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("--trial-timeout", "nan"),  # NaN passes FloatRange: every trial an error
+        ("--trial-timeout", "inf"),
+        ("--trial-timeout", "1e10"),  # past setitimer's range: OverflowError rows
+        ("--seed", str(2**63)),  # not an SQLite INTEGER: OverflowError, exit 1
+    ],
+)
+def test_run_refuses_option_values_the_trials_cannot_use(tmp_path, option, value):
+    r = run(*_tiny_args("--db", tmp_path / "s.db", option, value))
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    assert r.stderr.splitlines()[-1].startswith(
+        f"Error: Invalid value for '{option}': "
+    )
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sample_refuses_the_output_path_before_sampling(tmp_path, monkeypatch):
+    from analysis._study import cli
+
+    def boom(*a, **k):
+        raise AssertionError("sampled although --output is bad")
+
+    monkeypatch.setattr(cli, "sample_scenario", boom)
+    args = ["study", "sample", "--family", "tiny", "--index", 0, "-o"]
+    r = run(*args, tmp_path / "nodir" / "s.json")  # was a temporary file's name
+    assert_one_line(r, f"--output: directory {tmp_path / 'nodir'} does not exist")
+    r = run(*args, tmp_path)
+    assert_one_line(r, f"--output: {tmp_path} is a directory")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_output_directories_that_are_files_are_bad_input(tmp_path):
+    db = tmp_path / "s.db"
+    run_study(db, "tiny", 1, 0, workers=1, trial=null_trial)
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for cmd in (
+        ["study", "report", db, "--plots"],
+        ["study", "counterexamples", db, "--out"],
+        ["study", "search", "--family", "tiny", "--budget", 1, "--out"],
+    ):
+        for out in (afile, afile / "sub"):  # FileExistsError / NotADirectoryError
+            r = run(*cmd, out)
+            assert_one_line(r, f"{cmd[-1]}: {afile} is not a directory")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "s.db"]
+
+
+def test_counterexamples_of_a_bad_db_create_no_out_dir(tmp_path):
+    junk = tmp_path / "junk.db"
+    junk.write_bytes(b"\x00\x01 not sqlite" * 50)
+    for db, reason in (
+        (junk, "not a study database (file is not a database)"),
+        (tmp_path, "not a file"),
+    ):
+        r = run("study", "counterexamples", db, "--out", tmp_path / "cex")
+        assert_one_line(r, f"db: {db}: {reason}")
+    assert [p.name for p in tmp_path.iterdir()] == ["junk.db"]
+
+
+def test_search_refuses_a_search_db_of_another_configuration(tmp_path):
+    run_study(tmp_path / "search.db", "tiny", 1, 0, workers=1, trial=null_trial)
+    r = run(
+        "study", "search", "--family", "tiny", "--budget", 1, "--seed", 5,
+        "--workers", 1, "--out", tmp_path,
+    )  # fmt: skip
+    assert_one_line(
+        r,
+        f"db: {tmp_path / 'search.db'}: made by another study configuration "
+        "(seed 0, not 5)",
+    )
+    assert [p.name for p in tmp_path.iterdir()] == ["search.db"]
