@@ -68,6 +68,7 @@ PARALLEL_TOL = 1e-9
 METHODS = ("paper", "goal_closest")
 
 _TWO_PI = 2.0 * np.pi
+_TINY = 2.0**-900  # constraints this small may lose g . c's sign to underflow
 
 
 class Composition(NamedTuple):
@@ -366,6 +367,15 @@ def _goal_closest_of(g, vg, Uc, vc, c: _Cone) -> np.ndarray:
     # overflow (|g| = 1: each product is finite, an overflowing sum keeps it)
     with np.errstate(over="ignore"):
         dots = Uc[..., 0] * g[:, None, 0] + Uc[..., 1] * g[:, None, 1]
+    # but it can be lost to underflow: a subnormal c's products round to 0
+    # (5e-324 * 0.4 == 0); redo those scaled by 2**1000 (exact, so every
+    # other zero stays the same zero)
+    zero = dots == 0
+    if zero.any():
+        tiny = np.maximum(np.abs(Uc[..., 0]), np.abs(Uc[..., 1])) < _TINY
+        r, k = np.nonzero(zero & vc & tiny)
+        S = Uc[r, k] * 2.0**1000
+        dots[r, k] = S[:, 0] * g[r, 0] + S[:, 1] * g[r, 1]
     admissible = np.all((dots >= 0) | ~vc, axis=1)
     # K is the arc from Rot(-90) v_b (clockwise end) to Rot(+90) v_a; when
     # the constraints lie on one line (both ways) K is that line's normal,

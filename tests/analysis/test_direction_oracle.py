@@ -264,3 +264,21 @@ def test_goal_closest_with_constraints_on_one_line():
     assert u.tolist() == [0.0, 0.0]
     u = feasible_direction([[0.0, 2.0], [0.0, 0.0]], method="goal_closest")
     assert u.tolist() == [0.0, 1.0]
+
+
+def test_goal_closest_sees_subnormal_constraints():
+    # regression: g . c was taken on the raw constraint, and for a subnormal
+    # c its products underflow to 0 (5e-324 * 0.416 == 0), so the goal passed
+    # as admissible while violating u . c / |c| >= 0 by 0.42
+    g = np.array([-0.41614684, 0.90929743])
+    for c in ([5e-324, 0.0], [1e-323, 0.0], [0.0, -5e-324], [3e-310, -4e-310]):
+        c = np.array(c)
+        u = feasible_direction([g, c], method="goal_closest")
+        w = unit(c)[0]
+        ref = admissible_best(unit(g)[0], unit(c))
+        assert u @ w >= -TOL and u @ unit(g)[0] >= ref - 1e-12, (c, u)
+        comp = compose_direction(g, [c], method="goal_closest")
+        assert np.array_equal(comp.u, u) and comp.dropped == ()
+    # the exact zero of a perpendicular subnormal constraint stays admissible
+    u = feasible_direction([[1.0, 0.0], [0.0, 5e-324]], method="goal_closest")
+    assert u.tolist() == [1.0, 0.0]
