@@ -478,7 +478,7 @@ def test_obstacle_constraints_are_the_clearance_gradients(wp, frac, on_centre):
     def clearances(q):
         return np.append(np.hypot(*(q - C).T) - R, R0 - np.hypot(*(q - c0)))
 
-    h = 1e-6 * R0
+    centres = np.vstack([C, c0[None]])
     for r, q in enumerate(P):
         cl = clearances(q)
         for k in range(M + 1):
@@ -488,9 +488,11 @@ def test_obstacle_constraints_are_the_clearance_gradients(wp, frac, on_centre):
             if not mask[r, k]:
                 assert not np.any(N[r, k])
                 continue
-            if k < M and np.array_equal(q, C[k]):
+            sing = float(np.hypot(*(q - centres[k])))  # the kink of |q - c|
+            if sing == 0:
                 assert not np.any(N[r, k])  # at the centre: ignored
                 continue
+            h = 1e-4 * sing  # central differences, error ~ (h / sing)^2
             fd = np.array(
                 [
                     (clearances(q + e)[k] - clearances(q - e)[k]) / (2 * h)

@@ -21,8 +21,11 @@ def test_clopper_pearson_matches_scipy_binomtest(n, data):
     k = data.draw(st.integers(0, n))
     ref = binomtest(k, n).proportion_ci(confidence_level=0.99, method="exact")
     lo, hi = clopper_pearson(k, n)
-    assert lo == pytest.approx(ref.low, rel=1e-9, abs=1e-15)
-    assert hi == pytest.approx(ref.high, rel=1e-9, abs=1e-15)
+    # binomtest root-finds to ~2e-8 relative (k=1, n=85: 1.0e-9 off the
+    # closed form, which clopper_pearson matches); the tight check is
+    # test_study_oracle's mpmath tail equations
+    assert lo == pytest.approx(ref.low, rel=1e-7, abs=1e-15)
+    assert hi == pytest.approx(ref.high, rel=1e-7, abs=1e-15)
     assert 0 <= lo <= k / n <= hi <= 1
 
 
