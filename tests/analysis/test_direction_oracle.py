@@ -18,9 +18,11 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import linprog, minimize_scalar
+from scipy.optimize import minimize_scalar
 
 from analysis import compose_direction, compose_directions, feasible_direction
+
+from .test_direction import lp_margin  # the linprog oracle
 
 TOL = 2e-12  # the documented slack: u . v / |v| >= -2e-12
 TIE = 1e-9  # linprog's answers this close to 0 are ties (not asserted)
@@ -35,32 +37,6 @@ def unit(V):
         W = V / np.where(m > 0, m, 1)
         W = W / np.where(m > 0, np.hypot(W[:, 0], W[:, 1])[:, None], 1)
     return W[np.any(V != 0, axis=1)]
-
-
-def lp_margin(V) -> float:
-    """max t with u . w_i >= t, u != 0 in the box, w_i the unit vectors (HiGHS).
-
-    > 0: an open half-plane holds them; 0: only a closed one; < 0: they
-    positively span the plane.  u != 0 is d . u = 1 for one of +-e1, +-e2.
-    """
-    W = unit(V)
-    if not len(W):
-        return 1.0
-    A = np.hstack([-W, np.ones((len(W), 1))])
-    best = -np.inf
-    for d in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-        res = linprog(
-            [0, 0, -1],
-            A_ub=A,
-            b_ub=np.zeros(len(W)),
-            A_eq=[[d[0], d[1], 0]],
-            b_eq=[1],
-            bounds=[(-1, 1), (-1, 1), (-2, 2)],
-            method="highs",
-        )
-        assert res.status == 0
-        best = max(best, -res.fun)
-    return best
 
 
 def worst(W, phi):
